@@ -1,0 +1,107 @@
+//! Speed and yaw-rate loops, and the mix into port and starboard thrust.
+//!
+//! Surge force = drag feed-forward at the commanded speed + `speed_gain` × speed
+//! error; yaw moment = damping feed-forward + `yaw_gain` × yaw-rate error. Speed
+//! and yaw rate come from the boat's own readings (differenced position fixes and
+//! headings, low-pass filtered), never from ground truth.
+//!
+//! Mixing: T_port = F/2 − M/(2 y_t), T_stbd = F/2 + M/(2 y_t). When a thruster
+//! would saturate, turning wins: M is kept and F is reduced, because losing the
+//! turn loses the boundary while losing speed only delays the boat.
+
+use crate::boats::Thrust;
+use crate::boats::hull::BoatParams;
+use crate::boats::sensing::Reading;
+use crate::geometry::{DVec2, wrap_angle};
+
+/// Time constant of the speed and yaw-rate estimate filters, s.
+const ESTIMATE_TAU: f64 = 0.5;
+
+#[derive(Debug, Clone, Default)]
+pub struct MotionEstimate {
+    last: Option<(f64, DVec2, f64)>,
+    last_heading: Option<(f64, f64)>,
+    pub surge: f64,
+    pub yaw_rate: f64,
+}
+
+impl MotionEstimate {
+    /// Update from one reading.
+    pub fn update(&mut self, r: &Reading) {
+        if let Some((t0, h0)) = self.last_heading {
+            let dt = r.t - t0;
+            if dt > 0.0 {
+                let a = 1.0 - (-dt / ESTIMATE_TAU).exp();
+                self.yaw_rate += (wrap_angle(r.heading - h0) / dt - self.yaw_rate) * a;
+            }
+        }
+        self.last_heading = Some((r.t, r.heading));
+        if let Some(fix) = r.fix {
+            if let Some((t0, p0, _)) = self.last {
+                let dt = r.t - t0;
+                if dt > 0.0 {
+                    let a = 1.0 - (-dt / ESTIMATE_TAU).exp();
+                    let fwd = DVec2::new(r.heading.cos(), r.heading.sin());
+                    self.surge += ((fix - p0).dot(fwd) / dt - self.surge) * a;
+                }
+            }
+            self.last = Some((r.t, fix, r.heading));
+        }
+    }
+}
+
+/// Thrust for a commanded surge speed and yaw rate.
+pub fn mix(p: &BoatParams, est: &MotionEstimate, speed_cmd: f64, yaw_rate_cmd: f64) -> Thrust {
+    let [drag_u, _, drag_r] = p.damping(speed_cmd, 0.0, yaw_rate_cmd);
+    let force = -drag_u + p.speed_gain * (speed_cmd - est.surge);
+    let moment = -drag_r + p.yaw_gain * (yaw_rate_cmd - est.yaw_rate);
+    allocate(p, force, moment)
+}
+
+/// Split (F, M) between the thrusters, keeping M when saturating.
+pub fn allocate(p: &BoatParams, force: f64, moment: f64) -> Thrust {
+    let (hi, lo) = (p.thrust_forward, -p.thrust_reverse);
+    let yt = p.thruster_y;
+    let m = moment.clamp(yt * (lo - hi), yt * (hi - lo));
+    // Both thrusters within [lo, hi] bounds F to this interval for the kept M.
+    let f_max = 2.0 * hi - m.abs() / yt;
+    let f_min = (2.0 * lo + m.abs() / yt).min(f_max);
+    let f = force.clamp(f_min, f_max);
+    Thrust {
+        port: 0.5 * f - 0.5 * m / yt,
+        starboard: 0.5 * f + 0.5 * m / yt,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn allocation_respects_limits_and_keeps_moment() {
+        let p = BoatParams::heron();
+        for &(f, m) in &[
+            (10.0, 0.0),
+            (100.0, 5.0),
+            (-50.0, -3.0),
+            (60.0, 40.0),
+            (0.0, 100.0),
+        ] {
+            let t = allocate(&p, f, m);
+            for x in [t.port, t.starboard] {
+                assert!(
+                    x <= p.thrust_forward + 1e-9 && x >= -p.thrust_reverse - 1e-9,
+                    "{f} {m} {t:?}"
+                );
+            }
+            let m_out = p.thruster_y * (t.starboard - t.port);
+            let m_max = p.thruster_y * (p.thrust_forward + p.thrust_reverse);
+            assert!(
+                (m_out - m.clamp(-m_max, m_max)).abs() < 1e-9,
+                "{f} {m} {t:?}"
+            );
+        }
+        let t = allocate(&p, 10.0, 0.0);
+        assert!((t.port - 5.0).abs() < 1e-12 && (t.starboard - 5.0).abs() < 1e-12);
+    }
+}

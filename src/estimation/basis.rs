@@ -1,0 +1,166 @@
+//! The regressor h(t,s) = f(t) ⊗ g(s) of eq. 11.
+//!
+//! g(s) = [1, sin 2πs … sin 2πMs, cos 2πs … cos 2πMs] and f(t) = [1, τ, …, τᴺ],
+//! where τ = (t − t_ref)/t_scale. Centring and scaling time keeps N = 2 well
+//! conditioned with t in the thousands of seconds; because {1, τ, …, τᴺ} spans
+//! the same polynomials as {1, t, …, tᴺ}, the fitted curve does not depend on the
+//! choice — only the coefficients do. Index order is that of the Kronecker
+//! product: h[a(2M+1) + b] = f_a g_b.
+
+use std::f64::consts::TAU;
+
+/// τ = (t − t_ref)/t_scale.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeScaling {
+    pub t_ref: f64,
+    pub t_scale: f64,
+}
+
+impl TimeScaling {
+    pub const IDENTITY: Self = Self {
+        t_ref: 0.0,
+        t_scale: 1.0,
+    };
+
+    /// Centre and scale covering the given times.
+    pub fn covering(times: impl IntoIterator<Item = f64>) -> Self {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for t in times {
+            lo = lo.min(t);
+            hi = hi.max(t);
+        }
+        if !lo.is_finite() {
+            return Self::IDENTITY;
+        }
+        let half = 0.5 * (hi - lo);
+        Self {
+            t_ref: 0.5 * (lo + hi),
+            t_scale: if half > 0.0 { half } else { 1.0 },
+        }
+    }
+
+    pub fn tau(&self, t: f64) -> f64 {
+        (t - self.t_ref) / self.t_scale
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Basis {
+    /// Fourier order M.
+    pub fourier: usize,
+    /// Polynomial degree N.
+    pub poly: usize,
+    pub time: TimeScaling,
+}
+
+impl Basis {
+    pub fn new(fourier: usize, poly: usize, time: TimeScaling) -> Self {
+        Self {
+            fourier,
+            poly,
+            time,
+        }
+    }
+
+    /// Length of g(s): 2M + 1.
+    pub fn fourier_len(&self) -> usize {
+        2 * self.fourier + 1
+    }
+
+    /// D = (N+1)(2M+1).
+    pub fn dim(&self) -> usize {
+        (self.poly + 1) * self.fourier_len()
+    }
+
+    /// g(s) into `out` (length 2M+1), by the angle-addition recurrence (one sin/cos call).
+    pub fn fourier_terms(&self, s: f64, out: &mut [f64]) {
+        let m = self.fourier;
+        out[0] = 1.0;
+        if m == 0 {
+            return;
+        }
+        let (s1, c1) = (TAU * s.rem_euclid(1.0)).sin_cos();
+        let (mut sk, mut ck) = (s1, c1);
+        for k in 1..=m {
+            out[k] = sk;
+            out[m + k] = ck;
+            let next_s = sk * c1 + ck * s1;
+            let next_c = ck * c1 - sk * s1;
+            sk = next_s;
+            ck = next_c;
+        }
+    }
+
+    /// f(t) into `out` (length N+1).
+    pub fn poly_terms(&self, t: f64, out: &mut [f64]) {
+        let tau = self.time.tau(t);
+        let mut x = 1.0;
+        for o in out.iter_mut().take(self.poly + 1) {
+            *o = x;
+            x *= tau;
+        }
+    }
+
+    /// h(t,s) into `out` (length D).
+    pub fn eval(&self, t: f64, s: f64, out: &mut [f64]) {
+        let g_len = self.fourier_len();
+        let mut g = [0.0; 2 * 64 + 1];
+        let mut f = [0.0; 8];
+        self.fourier_terms(s, &mut g[..g_len]);
+        self.poly_terms(t, &mut f[..self.poly + 1]);
+        for a in 0..=self.poly {
+            let row = &mut out[a * g_len..(a + 1) * g_len];
+            for (o, gb) in row.iter_mut().zip(&g[..g_len]) {
+                *o = f[a] * gb;
+            }
+        }
+    }
+
+    pub fn eval_vec(&self, t: f64, s: f64) -> Vec<f64> {
+        let mut h = vec![0.0; self.dim()];
+        self.eval(t, s, &mut h);
+        h
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matches_eq_11_definition() {
+        let b = Basis::new(3, 2, TimeScaling::IDENTITY);
+        let (t, s) = (1.7, 0.137);
+        let g: Vec<f64> = std::iter::once(1.0)
+            .chain((1..=3).map(|k| (TAU * k as f64 * s).sin()))
+            .chain((1..=3).map(|k| (TAU * k as f64 * s).cos()))
+            .collect();
+        let f = [1.0, t, t * t];
+        let want: Vec<f64> = f
+            .iter()
+            .flat_map(|fa| g.iter().map(move |gb| fa * gb))
+            .collect();
+        let got = b.eval_vec(t, s);
+        assert_eq!(got.len(), 21);
+        for (a, b) in got.iter().zip(&want) {
+            assert!((a - b).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn periodic_in_s() {
+        let b = Basis::new(
+            10,
+            1,
+            TimeScaling {
+                t_ref: 100.0,
+                t_scale: 50.0,
+            },
+        );
+        let h1 = b.eval_vec(120.0, 0.3);
+        let h2 = b.eval_vec(120.0, 3.3);
+        for (x, y) in h1.iter().zip(&h2) {
+            assert!((x - y).abs() < 1e-9);
+        }
+    }
+}

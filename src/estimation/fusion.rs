@@ -1,0 +1,125 @@
+//! Ring fusion (Sec. 5.4) over the robots' sliding windows.
+//!
+//! A request starts at any robot. Its own pair (P, q) travels to its
+//! predecessor, which adds its own and passes it on, until the sum returns to the
+//! requester: n messages of a size fixed by D alone (not by k or n). The
+//! requester then solves C̃ = P⁻¹q. Because the pairs are additive, the result is
+//! the centralised batch fit over the union of the windows.
+//!
+//! All robots share one time scaling so that their pairs can be summed. It is
+//! re-centred on a fixed schedule (every half window span), which every robot
+//! can follow from the clock alone, without messages.
+
+use super::basis::{Basis, TimeScaling};
+use super::curve::CurveFit;
+use super::information::Information;
+use super::window::RobotWindow;
+use super::{FitError, Sample};
+use crate::comms::RingNetwork;
+
+pub struct FleetEstimator {
+    windows: Vec<RobotWindow>,
+    basis: Basis,
+    /// Time span the window covers; used as the time scale.
+    span: f64,
+}
+
+impl FleetEstimator {
+    /// `span` is the expected time one window covers (k × sample period).
+    pub fn new(
+        robots: usize,
+        fourier: usize,
+        poly: usize,
+        window: usize,
+        lambda: f64,
+        span: f64,
+    ) -> Self {
+        let span = span.max(1e-3);
+        let basis = Basis::new(
+            fourier,
+            poly,
+            TimeScaling {
+                t_ref: 0.0,
+                t_scale: span,
+            },
+        );
+        let windows = (0..robots)
+            .map(|_| RobotWindow::new(window, lambda, basis))
+            .collect();
+        Self {
+            windows,
+            basis,
+            span,
+        }
+    }
+
+    pub fn basis(&self) -> &Basis {
+        &self.basis
+    }
+
+    pub fn window(&self, robot: usize) -> &RobotWindow {
+        &self.windows[robot]
+    }
+
+    pub fn add_sample(&mut self, robot: usize, s: Sample) {
+        self.windows[robot].push(s);
+    }
+
+    /// Re-centre time at the epoch containing `t`, if it changed.
+    fn follow_clock(&mut self, t: f64) {
+        let epoch = 0.5 * self.span;
+        let t_ref = (t / epoch).floor() * epoch;
+        if t_ref != self.basis.time.t_ref {
+            self.basis.time.t_ref = t_ref;
+            for w in &mut self.windows {
+                w.rebase(self.basis);
+            }
+        }
+    }
+
+    /// Fuse around the ring starting at `requester` and solve.
+    pub fn estimate(
+        &mut self,
+        t: f64,
+        requester: usize,
+        ring: &mut RingNetwork,
+    ) -> Result<CurveFit, FitError> {
+        self.follow_clock(t);
+        let sum = fuse(
+            requester,
+            ring,
+            |r| self.windows[r].information(),
+            self.basis.dim(),
+        );
+        sum.solve(&self.basis)
+    }
+
+    /// Samples of the robots still in the ring.
+    pub fn samples<'a>(&'a self, ring: &'a RingNetwork) -> impl Iterator<Item = &'a Sample> + 'a {
+        ring.members()
+            .iter()
+            .flat_map(move |&r| self.windows[r].samples())
+    }
+}
+
+/// Pass the running sum from `requester` backwards around the ring and home again.
+pub fn fuse<'a>(
+    requester: usize,
+    ring: &mut RingNetwork,
+    info_of: impl Fn(usize) -> &'a Information,
+    dim: usize,
+) -> Information {
+    let bytes = Information::message_bytes(dim);
+    let mut sum = info_of(requester).clone();
+    let mut at = requester;
+    for _ in 1..ring.len() {
+        let next = ring.predecessor(at);
+        ring.send(at, next, bytes);
+        sum.accumulate(info_of(next));
+        at = next;
+    }
+    if ring.len() > 1 {
+        ring.send(at, requester, bytes);
+    }
+    sum
+}

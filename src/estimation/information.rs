@@ -1,0 +1,148 @@
+//! The information pair (P, q) of eqs. 15–16: P = Σ w h hᵀ, q = Σ w h yᵀ.
+//!
+//! It is additive over samples and over robots, which is what makes the ring
+//! fusion of Sec. 5.4 exact: summing each robot's pair gives the pair of the union
+//! of their windows. It also carries Σ w |y|² and the sample count, so that the
+//! residual variance (and so the predictive σ) can be found without the samples.
+
+use nalgebra::{Cholesky, DMatrix, Dyn};
+
+use super::basis::Basis;
+use super::curve::CurveFit;
+use super::{FitError, Sample};
+use crate::geometry::DVec2;
+
+/// Relative ridge added to P when it is numerically singular: 1e-10 · trace(P)/D.
+/// Tiny enough not to move a well-posed fit, large enough to keep a degenerate one finite.
+pub const RIDGE: f64 = 1e-10;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Information {
+    pub p: DMatrix<f64>,
+    pub q: DMatrix<f64>,
+    /// Σ w |y|².
+    pub yy: f64,
+    /// Number of samples summed (unweighted).
+    pub count: usize,
+}
+
+impl Information {
+    pub fn zeros(dim: usize) -> Self {
+        Self {
+            p: DMatrix::zeros(dim, dim),
+            q: DMatrix::zeros(dim, 2),
+            yy: 0.0,
+            count: 0,
+        }
+    }
+
+    pub fn dim(&self) -> usize {
+        self.p.nrows()
+    }
+
+    /// Add w · (h hᵀ, h yᵀ).
+    pub fn add_regressor(&mut self, h: &[f64], y: DVec2, w: f64) {
+        let d = self.dim();
+        for i in 0..d {
+            let wh = w * h[i];
+            if wh == 0.0 {
+                continue;
+            }
+            let col = self.p.column_mut(i);
+            for (pj, hj) in col.into_iter().zip(h) {
+                *pj += wh * hj;
+            }
+            self.q[(i, 0)] += wh * y.x;
+            self.q[(i, 1)] += wh * y.y;
+        }
+        self.yy += w * y.length_squared();
+    }
+
+    pub fn add_sample(&mut self, basis: &Basis, s: &Sample, w: f64, scratch: &mut Vec<f64>) {
+        scratch.resize(basis.dim(), 0.0);
+        basis.eval(s.t, s.s, scratch);
+        self.add_regressor(scratch, s.p, w);
+        self.count += 1;
+    }
+
+    /// Remove a sample previously added with weight `w` (sliding-window downdate).
+    pub fn remove_sample(&mut self, basis: &Basis, s: &Sample, w: f64, scratch: &mut Vec<f64>) {
+        scratch.resize(basis.dim(), 0.0);
+        basis.eval(s.t, s.s, scratch);
+        self.add_regressor(scratch, s.p, -w);
+        self.count = self.count.saturating_sub(1);
+    }
+
+    /// Multiply every weight by λ (forgetting).
+    pub fn scale(&mut self, lambda: f64) {
+        if lambda != 1.0 {
+            self.p *= lambda;
+            self.q *= lambda;
+            self.yy *= lambda;
+        }
+    }
+
+    /// Add another robot's pair (one hop of the ring).
+    pub fn accumulate(&mut self, other: &Information) {
+        self.p += &other.p;
+        self.q += &other.q;
+        self.yy += other.yy;
+        self.count += other.count;
+    }
+
+    /// Bytes of one ring message carrying this pair: the upper triangle of P, q, Σ|y|² and the count.
+    pub fn message_bytes(dim: usize) -> usize {
+        (dim * (dim + 1) / 2 + 2 * dim + 2) * std::mem::size_of::<f64>()
+    }
+
+    /// Factor P, adding the documented tiny ridge if it is numerically singular.
+    pub fn factor(&self) -> Result<(Cholesky<f64, Dyn>, f64), FitError> {
+        let d = self.dim();
+        if self.count < d {
+            return Err(FitError::TooFewSamples {
+                got: self.count,
+                need: d,
+            });
+        }
+        if let Some(ch) = Cholesky::new(self.p.clone()) {
+            if well_conditioned(&ch) {
+                return Ok((ch, 0.0));
+            }
+        }
+        let ridge = RIDGE * self.p.trace() / d as f64;
+        if !(ridge > 0.0 && ridge.is_finite()) {
+            return Err(FitError::RankDeficient);
+        }
+        let mut p = self.p.clone();
+        for i in 0..d {
+            p[(i, i)] += ridge;
+        }
+        Cholesky::new(p)
+            .map(|ch| (ch, ridge))
+            .ok_or(FitError::RankDeficient)
+    }
+
+    /// C̃ = P⁻¹ q (eq. 17), with σ from the residuals.
+    pub fn solve(&self, basis: &Basis) -> Result<CurveFit, FitError> {
+        let (ch, _ridge) = self.factor()?;
+        let c = ch.solve(&self.q);
+        // RSS = Σ|y|² − tr(Cᵀq) when P C = q.
+        let rss = (self.yy - (c.transpose() * &self.q).trace()).max(0.0);
+        let dof = (2 * self.count).saturating_sub(2 * self.dim()).max(1);
+        let sigma = (rss / dof as f64).sqrt();
+        Ok(CurveFit::new(*basis, c, Some(ch), sigma, self.count))
+    }
+}
+
+/// Reject factors whose pivots span more than ~13 orders of magnitude in P.
+fn well_conditioned(ch: &Cholesky<f64, Dyn>) -> bool {
+    let l = ch.l_dirty();
+    let d = l.nrows();
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for i in 0..d {
+        let x = l[(i, i)].abs();
+        lo = lo.min(x);
+        hi = hi.max(x);
+    }
+    lo.is_finite() && hi > 0.0 && (lo / hi).powi(2) > 1e-13
+}

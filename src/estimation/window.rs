@@ -1,0 +1,90 @@
+//! One robot's sliding window: its last k samples with weights λ^age.
+//!
+//! The window keeps its information pair up to date incrementally: on each new
+//! sample P ← λP + hhᵀ, and the sample that leaves is removed with its weight
+//! λᵏ. [`RobotWindow::rebase`] rebuilds the pair from the samples for a new time
+//! scaling, which also clears any rounding drift of the up/down-dates.
+
+use std::collections::VecDeque;
+
+use super::Sample;
+use super::basis::Basis;
+use super::information::Information;
+
+pub struct RobotWindow {
+    capacity: usize,
+    lambda: f64,
+    basis: Basis,
+    samples: VecDeque<Sample>,
+    info: Information,
+    scratch: Vec<f64>,
+}
+
+impl RobotWindow {
+    pub fn new(capacity: usize, lambda: f64, basis: Basis) -> Self {
+        Self {
+            capacity,
+            lambda,
+            basis,
+            samples: VecDeque::with_capacity(capacity + 1),
+            info: Information::zeros(basis.dim()),
+            scratch: vec![0.0; basis.dim()],
+        }
+    }
+
+    pub fn push(&mut self, s: Sample) {
+        self.info.scale(self.lambda);
+        self.info
+            .add_sample(&self.basis, &s, 1.0, &mut self.scratch);
+        self.samples.push_back(s);
+        if self.samples.len() > self.capacity {
+            let old = self.samples.pop_front().expect("window is not empty");
+            let w = self.lambda.powi(self.capacity as i32);
+            self.info
+                .remove_sample(&self.basis, &old, w, &mut self.scratch);
+        }
+    }
+
+    /// Recompute the pair from the samples in a new basis (new time scaling).
+    pub fn rebase(&mut self, basis: Basis) {
+        self.basis = basis;
+        self.info = Information::zeros(basis.dim());
+        let n = self.samples.len();
+        for (i, s) in self.samples.iter().enumerate() {
+            let w = self.lambda.powi((n - 1 - i) as i32);
+            self.info.add_sample(&basis, s, w, &mut self.scratch);
+        }
+    }
+
+    pub fn information(&self) -> &Information {
+        &self.info
+    }
+
+    pub fn basis(&self) -> &Basis {
+        &self.basis
+    }
+
+    pub fn samples(&self) -> impl DoubleEndedIterator<Item = &Sample> + ExactSizeIterator {
+        self.samples.iter()
+    }
+
+    pub fn len(&self) -> usize {
+        self.samples.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.samples.is_empty()
+    }
+
+    pub fn is_full(&self) -> bool {
+        self.samples.len() >= self.capacity
+    }
+
+    /// Weight of each sample, oldest first (λ^age).
+    pub fn weights(&self) -> Vec<f64> {
+        let n = self.samples.len();
+        (0..n)
+            .map(|i| self.lambda.powi((n - 1 - i) as i32))
+            .collect()
+    }
+}

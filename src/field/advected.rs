@@ -1,0 +1,151 @@
+//! A dye patch carried by the cellular flow.
+//!
+//! The contour is a polyline of material points moved with RK4. Where the flow
+//! stretches a segment beyond `max_segment`, a midpoint is inserted, so the
+//! contour keeps resolving the filaments the flow draws out. Very short segments
+//! are merged to bound the vertex count. The contour advances in fixed steps of
+//! [`CONTOUR_STEP`] seconds; queries in between use the latest contour.
+
+use super::BoundaryField;
+use super::cellular_flow::CellularFlow;
+use super::contour::Contour;
+use crate::geometry::DVec2;
+
+/// Time step of the contour advection, s.
+pub const CONTOUR_STEP: f64 = 0.25;
+
+pub fn circle(center: DVec2, radius: f64, n: usize) -> Vec<DVec2> {
+    (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            center + DVec2::new(a.cos(), a.sin()) * radius
+        })
+        .collect()
+}
+
+pub struct AdvectedField {
+    flow: CellularFlow,
+    max_segment: f64,
+    current_factor: f64,
+    t: f64,
+    points: Vec<DVec2>,
+    contour: Contour,
+}
+
+impl AdvectedField {
+    pub fn new(
+        initial: Vec<DVec2>,
+        flow: CellularFlow,
+        max_segment: f64,
+        current_factor: f64,
+    ) -> Self {
+        let contour = Contour::new(initial);
+        let mut field = Self {
+            flow,
+            max_segment,
+            current_factor,
+            t: 0.0,
+            points: contour.vertices().to_vec(),
+            contour,
+        };
+        field.refine();
+        field.contour = Contour::new(field.points.clone());
+        field
+    }
+
+    pub fn flow(&self) -> &CellularFlow {
+        &self.flow
+    }
+
+    /// Time the contour currently represents.
+    pub fn contour_time(&self) -> f64 {
+        self.t
+    }
+
+    fn step(&mut self, h: f64) {
+        let t = self.t;
+        for p in &mut self.points {
+            *p = self.flow.rk4(*p, t, h);
+        }
+        self.t += h;
+        self.refine();
+    }
+
+    fn refine(&mut self) {
+        let max = self.max_segment;
+        let min = 0.2 * max;
+        let n = self.points.len();
+        let mut out = Vec::with_capacity(n + n / 8);
+        for i in 0..n {
+            let a = self.points[i];
+            let b = self.points[(i + 1) % n];
+            out.push(a);
+            let d = a.distance(b);
+            if d > max {
+                let pieces = (d / max).ceil() as usize;
+                for k in 1..pieces {
+                    // Interpolate on a Catmull-Rom spline so inserted points follow the curve.
+                    let u = k as f64 / pieces as f64;
+                    let p0 = self.points[(i + n - 1) % n];
+                    let p3 = self.points[(i + 2) % n];
+                    out.push(catmull_rom(p0, a, b, p3, u));
+                }
+            }
+        }
+        // Merge runs of very short segments (keeps every other point of the run).
+        let mut merged = Vec::with_capacity(out.len());
+        for (i, &p) in out.iter().enumerate() {
+            match merged.last() {
+                Some(&last) if i + 1 < out.len() && p.distance(last) < min => {}
+                _ => merged.push(p),
+            }
+        }
+        if merged.len() >= 3 {
+            self.points = merged;
+        } else {
+            self.points = out;
+        }
+    }
+}
+
+fn catmull_rom(p0: DVec2, p1: DVec2, p2: DVec2, p3: DVec2, u: f64) -> DVec2 {
+    let u2 = u * u;
+    let u3 = u2 * u;
+    (p1 * 2.0
+        + (p2 - p0) * u
+        + (p0 * 2.0 - p1 * 5.0 + p2 * 4.0 - p3) * u2
+        + (p1 * 3.0 - p0 - p2 * 3.0 + p3) * u3)
+        * 0.5
+}
+
+impl BoundaryField for AdvectedField {
+    fn advance_to(&mut self, t: f64) {
+        let mut moved = false;
+        while self.t + CONTOUR_STEP <= t + 1e-9 {
+            self.step(CONTOUR_STEP);
+            moved = true;
+        }
+        if moved {
+            self.contour = Contour::new(self.points.clone());
+        }
+    }
+
+    fn inside(&self, p: DVec2, _t: f64) -> bool {
+        self.contour.inside(p)
+    }
+
+    fn polygon(&self, _t: f64) -> Vec<DVec2> {
+        self.contour.vertices().to_vec()
+    }
+
+    /// The boundary is a material line: its normal velocity is the flow's normal component.
+    fn normal_velocity(&self, p: DVec2, t: f64) -> DVec2 {
+        let (_, closest) = self.contour.signed_distance(p);
+        let n = self.contour.outward_normal(p);
+        n * self.flow.velocity(closest, t).dot(n)
+    }
+
+    fn current(&self, p: DVec2, t: f64) -> DVec2 {
+        self.flow.velocity(p, t) * self.current_factor
+    }
+}

@@ -1,0 +1,110 @@
+//! A closed contour with fast inside and signed-distance queries.
+//!
+//! Queries go through a parry2d `Polyline` (a BVH over the segments), so a
+//! boat can ask "am I inside?" every physics step at O(log n) cost.
+
+use parry2d::math::Vector as PVec;
+use parry2d::shape::Polyline;
+
+use crate::geometry::{DVec2, make_ccw};
+
+#[derive(Clone)]
+pub struct Contour {
+    vertices: Vec<DVec2>,
+    shape: Polyline,
+}
+
+impl std::fmt::Debug for Contour {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Contour")
+            .field("vertices", &self.vertices.len())
+            .finish()
+    }
+}
+
+impl Contour {
+    /// Build from vertices in either orientation; a repeated closing vertex is dropped.
+    pub fn new(mut vertices: Vec<DVec2>) -> Self {
+        if vertices.len() > 1 && vertices[0].distance(vertices[vertices.len() - 1]) < 1e-12 {
+            vertices.pop();
+        }
+        make_ccw(&mut vertices);
+        let n = vertices.len() as u32;
+        let pts: Vec<PVec> = vertices
+            .iter()
+            .map(|v| PVec::new(v.x as f32, v.y as f32))
+            .collect();
+        let idx: Vec<[u32; 2]> = (0..n).map(|i| [i, (i + 1) % n]).collect();
+        let shape = Polyline::new(pts, Some(idx));
+        Self { vertices, shape }
+    }
+
+    pub fn vertices(&self) -> &[DVec2] {
+        &self.vertices
+    }
+
+    /// Signed distance (negative inside) and the closest boundary point.
+    pub fn signed_distance(&self, p: DVec2) -> (f64, DVec2) {
+        let (proj, _) = self
+            .shape
+            .project_local_point_assuming_solid_interior_ccw(PVec::new(p.x as f32, p.y as f32));
+        let closest = DVec2::new(proj.point.x as f64, proj.point.y as f64);
+        let d = p.distance(closest);
+        (if proj.is_inside { -d } else { d }, closest)
+    }
+
+    pub fn inside(&self, p: DVec2) -> bool {
+        self.signed_distance(p).0 < 0.0
+    }
+
+    /// Outward unit normal of the boundary nearest to `p`.
+    pub fn outward_normal(&self, p: DVec2) -> DVec2 {
+        let (d, c) = self.signed_distance(p);
+        if d.abs() > 1e-9 {
+            return ((p - c) * d.signum()).normalize_or_zero();
+        }
+        // On the boundary: use the nearest segment's normal (right of a CCW edge).
+        let (i, _) = self.nearest_segment(p);
+        let n = self.vertices.len();
+        let e = self.vertices[(i + 1) % n] - self.vertices[i];
+        DVec2::new(e.y, -e.x).normalize_or_zero()
+    }
+
+    /// Index of the nearest segment and the distance to it (brute force, for rare use).
+    pub fn nearest_segment(&self, p: DVec2) -> (usize, f64) {
+        let n = self.vertices.len();
+        (0..n)
+            .map(|i| {
+                let (c, _) = crate::geometry::closest_on_segment(
+                    p,
+                    self.vertices[i],
+                    self.vertices[(i + 1) % n],
+                );
+                (i, c.distance(p))
+            })
+            .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn square_signed_distance() {
+        let c = Contour::new(vec![
+            DVec2::new(0.0, 0.0),
+            DVec2::new(0.0, 2.0),
+            DVec2::new(2.0, 2.0),
+            DVec2::new(2.0, 0.0),
+        ]);
+        let (d, _) = c.signed_distance(DVec2::new(1.0, 1.5));
+        assert!((d + 0.5).abs() < 1e-6);
+        let (d, _) = c.signed_distance(DVec2::new(3.0, 1.0));
+        assert!((d - 1.0).abs() < 1e-6);
+        assert!(c.inside(DVec2::new(0.1, 0.1)));
+        assert!(!c.inside(DVec2::new(-0.1, 0.1)));
+        let n = c.outward_normal(DVec2::new(2.5, 1.0));
+        assert!((n - DVec2::X).length() < 1e-6);
+    }
+}

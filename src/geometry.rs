@@ -1,0 +1,192 @@
+//! Small planar geometry shared by the field, sampling and metrics modules.
+//!
+//! Polygons are `Vec<DVec2>` without a repeated closing vertex.
+
+pub use glam::DVec2;
+
+/// Signed area (shoelace): positive for counter-clockwise polygons.
+pub fn signed_area(poly: &[DVec2]) -> f64 {
+    let n = poly.len();
+    if n < 3 {
+        return 0.0;
+    }
+    let mut a = 0.0;
+    for i in 0..n {
+        let p = poly[i];
+        let q = poly[(i + 1) % n];
+        a += p.x * q.y - q.x * p.y;
+    }
+    0.5 * a
+}
+
+/// Reorder vertices to counter-clockwise, the orientation every field returns.
+pub fn make_ccw(poly: &mut [DVec2]) {
+    if signed_area(poly) < 0.0 {
+        poly.reverse();
+    }
+}
+
+/// Length of an open polyline.
+pub fn polyline_length(points: &[DVec2]) -> f64 {
+    points.windows(2).map(|w| w[0].distance(w[1])).sum()
+}
+
+/// Perimeter of a closed polygon.
+pub fn perimeter(poly: &[DVec2]) -> f64 {
+    if poly.len() < 2 {
+        return 0.0;
+    }
+    polyline_length(poly) + poly[poly.len() - 1].distance(poly[0])
+}
+
+/// Closest point on segment `a..b` to `p`, with its fraction along the segment.
+pub fn closest_on_segment(p: DVec2, a: DVec2, b: DVec2) -> (DVec2, f64) {
+    let ab = b - a;
+    let len2 = ab.length_squared();
+    if len2 <= f64::EPSILON {
+        return (a, 0.0);
+    }
+    let u = ((p - a).dot(ab) / len2).clamp(0.0, 1.0);
+    (a + ab * u, u)
+}
+
+/// Intersection of segment `a..b` with segment `c..d`: fractions `(u along ab, v along cd)`.
+pub fn segment_intersection(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> Option<(f64, f64)> {
+    let r = b - a;
+    let s = d - c;
+    let denom = r.perp_dot(s);
+    if denom.abs() < 1e-14 * r.length().max(1e-300) * s.length().max(1e-300) {
+        return None;
+    }
+    let qp = c - a;
+    let u = qp.perp_dot(s) / denom;
+    let v = qp.perp_dot(r) / denom;
+    if (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v) {
+        Some((u, v))
+    } else {
+        None
+    }
+}
+
+/// Resample a closed polygon to `n` points evenly spaced in arc length.
+pub fn resample_closed(poly: &[DVec2], n: usize) -> Vec<DVec2> {
+    let total = perimeter(poly);
+    let m = poly.len();
+    if m < 2 || total <= 0.0 || n == 0 {
+        return poly.to_vec();
+    }
+    let mut out = Vec::with_capacity(n);
+    let mut seg = 0usize;
+    let mut seg_start = 0.0;
+    for j in 0..n {
+        let target = total * j as f64 / n as f64;
+        loop {
+            let a = poly[seg % m];
+            let b = poly[(seg + 1) % m];
+            let len = a.distance(b);
+            if seg_start + len >= target || seg >= m - 1 {
+                let u = if len > 0.0 {
+                    ((target - seg_start) / len).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                out.push(a.lerp(b, u));
+                break;
+            }
+            seg_start += len;
+            seg += 1;
+        }
+    }
+    out
+}
+
+/// True if no two non-adjacent edges of the closed polygon cross (O(n²), for tests and checks).
+pub fn is_simple(poly: &[DVec2]) -> bool {
+    let n = poly.len();
+    if n < 3 {
+        return false;
+    }
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        for j in (i + 2)..n {
+            if i == 0 && j == n - 1 {
+                continue;
+            }
+            let (c, d) = (poly[j], poly[(j + 1) % n]);
+            if segment_intersection(a, b, c, d).is_some() {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// Wrap an angle to (-π, π].
+pub fn wrap_angle(a: f64) -> f64 {
+    let mut x = a % std::f64::consts::TAU;
+    if x > std::f64::consts::PI {
+        x -= std::f64::consts::TAU;
+    } else if x <= -std::f64::consts::PI {
+        x += std::f64::consts::TAU;
+    }
+    x
+}
+
+/// Wrap a curve-parameter difference to (-0.5, 0.5].
+pub fn wrap_unit(d: f64) -> f64 {
+    let x = d - d.round();
+    if x <= -0.5 { x + 1.0 } else { x }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn square_area_and_orientation() {
+        let mut sq = vec![
+            DVec2::new(0.0, 0.0),
+            DVec2::new(0.0, 2.0),
+            DVec2::new(2.0, 2.0),
+            DVec2::new(2.0, 0.0),
+        ];
+        assert_eq!(signed_area(&sq), -4.0);
+        make_ccw(&mut sq);
+        assert_eq!(signed_area(&sq), 4.0);
+        assert_eq!(perimeter(&sq), 8.0);
+        assert!(is_simple(&sq));
+    }
+
+    #[test]
+    fn bow_tie_is_not_simple() {
+        let bow = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(0.0, 1.0),
+        ];
+        assert!(!is_simple(&bow));
+    }
+
+    #[test]
+    fn resample_keeps_perimeter_of_circle() {
+        let circle: Vec<DVec2> = (0..1000)
+            .map(|k| {
+                let a = k as f64 / 1000.0 * std::f64::consts::TAU;
+                DVec2::new(a.cos(), a.sin())
+            })
+            .collect();
+        let r = resample_closed(&circle, 100);
+        assert_eq!(r.len(), 100);
+        let spacing: Vec<f64> = (0..100).map(|i| r[i].distance(r[(i + 1) % 100])).collect();
+        let mean = spacing.iter().sum::<f64>() / 100.0;
+        assert!(spacing.iter().all(|s| (s - mean).abs() < 1e-3 * mean));
+    }
+
+    #[test]
+    fn wraps() {
+        assert!((wrap_unit(0.9) - -0.1).abs() < 1e-12);
+        assert!((wrap_unit(-0.7) - 0.3).abs() < 1e-12);
+        assert!((wrap_angle(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,249 @@
+//! The `boundary-fleet` command.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use boundary_fleet::error::InputError;
+use boundary_fleet::estimation::{Basis, TimeScaling, batch, samples_csv};
+use boundary_fleet::recording::Sinks;
+use boundary_fleet::recording::inspect::read_rrd;
+use boundary_fleet::runner::{self, RunOptions};
+use boundary_fleet::scenario::Scenario;
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "boundary-fleet",
+    version,
+    about = "Robotic boats tracking and predicting a moving boundary"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario and record it (default: <scenario name>.rrd in the current directory).
+    Run {
+        scenario: PathBuf,
+        /// Write the recording here.
+        #[arg(long)]
+        rrd: Option<PathBuf>,
+        /// Stream to a running viewer (default URL rerun+http://127.0.0.1:9876/proxy).
+        #[arg(long, num_args = 0..=1, default_missing_value = "rerun+http://127.0.0.1:9876/proxy")]
+        connect: Option<String>,
+        /// Start the `rerun` viewer and stream to it.
+        #[arg(long)]
+        spawn: bool,
+        #[arg(long)]
+        seed: Option<u64>,
+        #[arg(long, allow_negative_numbers = true)]
+        robots: Option<i64>,
+        /// Simulated seconds.
+        #[arg(long, allow_negative_numbers = true)]
+        duration: Option<f64>,
+        /// Write the summary as JSON.
+        #[arg(long)]
+        summary: Option<PathBuf>,
+        /// Write the per-tick metrics (t, delta, ...) as CSV.
+        #[arg(long)]
+        history: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Validate scenario files and print their resolved parameters.
+    Check { scenarios: Vec<PathBuf> },
+    /// Fit the curve model to samples (t,s,x,y[,robot]) and print the curve at time T.
+    Fit {
+        samples: PathBuf,
+        #[arg(long, default_value_t = 10)]
+        fourier: usize,
+        #[arg(long, default_value_t = 2)]
+        poly: usize,
+        #[arg(long, allow_negative_numbers = true)]
+        at: f64,
+        #[arg(long, default_value_t = 400)]
+        points: usize,
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// List the entities and message count of a recording.
+    Inspect { rrd: PathBuf },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match dispatch(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(msg) => {
+            eprintln!("error: {msg}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn dispatch(cmd: Command) -> Result<(), String> {
+    match cmd {
+        Command::Run {
+            scenario,
+            rrd,
+            connect,
+            spawn,
+            seed,
+            robots,
+            duration,
+            summary,
+            history,
+            quiet,
+        } => {
+            let s = Scenario::load(&scenario).map_err(|e| e.to_string())?;
+            let s =
+                runner::apply_overrides(s, seed, robots, duration).map_err(|e| e.to_string())?;
+            let rrd = match (rrd, &connect, spawn) {
+                (Some(p), _, _) => Some(p),
+                (None, None, false) => Some(PathBuf::from(format!("{}.rrd", s.name))),
+                _ => None,
+            };
+            let stop = Arc::new(AtomicBool::new(false));
+            {
+                let stop = stop.clone();
+                ctrlc::set_handler(move || stop.store(true, std::sync::atomic::Ordering::Relaxed))
+                    .map_err(|e| format!("cannot install the Ctrl-C handler: {e}"))?;
+            }
+            let opts = RunOptions {
+                sinks: Sinks {
+                    rrd: rrd.clone(),
+                    connect,
+                    spawn,
+                },
+                progress: !quiet && std::io::stderr().is_terminal(),
+                keep_history: history.is_some(),
+                stop: Some(stop),
+            };
+            let out = runner::run(&s, &opts).map_err(|e| e.to_string())?;
+            print!("{}", out.summary.to_text());
+            if let Some(p) = rrd {
+                println!("  recording        {}", p.display());
+            }
+            if let Some(p) = history {
+                std::fs::write(&p, runner::history_csv(&out.history))
+                    .map_err(|e| format!("{}: {e}", p.display()))?;
+            }
+            if let Some(p) = summary {
+                let json = serde_json::to_string_pretty(&out.summary).map_err(|e| e.to_string())?;
+                std::fs::write(&p, json + "\n").map_err(|e| format!("{}: {e}", p.display()))?;
+            }
+            Ok(())
+        }
+        Command::Check { scenarios } => {
+            if scenarios.is_empty() {
+                return Err("check: name at least one scenario file".into());
+            }
+            for path in scenarios {
+                let s = Scenario::load(&path).map_err(|e| e.to_string())?;
+                println!("{}: ok", path.display());
+                print!("{}", resolved(&s));
+            }
+            Ok(())
+        }
+        Command::Fit {
+            samples,
+            fourier,
+            poly,
+            at,
+            points,
+            out,
+        } => fit(&samples, fourier, poly, at, points, out.as_deref()),
+        Command::Inspect { rrd } => {
+            let c = read_rrd(&rrd)?;
+            println!(
+                "{}: {} messages, {} chunks",
+                rrd.display(),
+                c.messages,
+                c.chunks
+            );
+            for e in &c.entities {
+                println!("  {e}");
+            }
+            Ok(())
+        }
+    }
+}
+
+/// The scenario with every default filled in, as TOML.
+fn resolved(s: &Scenario) -> String {
+    let mut text = toml::to_string(s).unwrap_or_else(|e| format!("# cannot print: {e}\n"));
+    let boat = boundary_fleet::boats::hull::BoatParams::from_config(&s.boat, s.fleet.mode);
+    if let Ok(b) = boat {
+        text.push_str(&format!(
+            "# boat as resolved: {}\n",
+            toml::to_string(&b)
+                .unwrap_or_default()
+                .lines()
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    text.push_str(&format!(
+        "# boundary velocity (ż): {:?}\n",
+        s.boundary_velocity()
+    ));
+    text.lines().map(|l| format!("    {l}\n")).collect()
+}
+
+fn fit(
+    samples: &Path,
+    fourier: usize,
+    poly: usize,
+    at: f64,
+    points: usize,
+    out: Option<&Path>,
+) -> Result<(), String> {
+    if fourier > 64 {
+        return Err(InputError::arg(
+            "--fourier",
+            format!("must be between 0 and 64 (got {fourier})"),
+        )
+        .to_string());
+    }
+    if poly > 6 {
+        return Err(
+            InputError::arg("--poly", format!("must be between 0 and 6 (got {poly})")).to_string(),
+        );
+    }
+    if points == 0 {
+        return Err(InputError::arg("--points", "must be at least 1").to_string());
+    }
+    if !at.is_finite() {
+        return Err(InputError::arg("--at", "must be a finite time").to_string());
+    }
+    let data = samples_csv::read_samples(samples).map_err(|e| e.to_string())?;
+    let basis = Basis::new(
+        fourier,
+        poly,
+        TimeScaling::covering(data.iter().map(|s| s.t)),
+    );
+    let fit = batch::fit(&basis, &data, None).map_err(|e| format!("{}: {e}", samples.display()))?;
+    let mut text = String::from("s,x,y,sigma\n");
+    for (j, (p, sigma)) in fit.curve_with_sigma(at, points).into_iter().enumerate() {
+        text.push_str(&format!(
+            "{},{},{},{}\n",
+            j as f64 / points as f64,
+            p.x,
+            p.y,
+            sigma
+        ));
+    }
+    match out {
+        Some(p) => std::fs::write(p, text).map_err(|e| format!("{}: {e}", p.display())),
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+    }
+}

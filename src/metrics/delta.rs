@@ -1,0 +1,91 @@
+//! δ of eq. 19: area of the symmetric difference over the true area.
+//!
+//! An estimated curve can self-intersect (a fold where the fit overshoots). It is
+//! made valid by the non-zero winding rule: every point the curve winds around
+//! (in either direction) is inside. The XOR with the truth is computed by `geo`
+//! (i_overlay) under that rule in one boolean operation, so no separate repair
+//! step is needed.
+
+use geo::algorithm::bool_ops::{FillRule, OpType};
+use geo::{Area, BooleanOps, Coord, LineString, Polygon};
+
+use crate::geometry::DVec2;
+
+fn to_geo(poly: &[DVec2]) -> Polygon<f64> {
+    let ring: Vec<Coord<f64>> = poly.iter().map(|p| Coord { x: p.x, y: p.y }).collect();
+    Polygon::new(LineString::new(ring), vec![])
+}
+
+/// Area of a polygon made valid by the non-zero rule.
+pub fn valid_area(poly: &[DVec2]) -> f64 {
+    let p = to_geo(poly);
+    let empty = Polygon::new(LineString::new(vec![]), vec![]);
+    p.boolean_op_with_fill_rule(&empty, OpType::Union, FillRule::NonZero)
+        .unsigned_area()
+}
+
+/// δ(Ω, Ω̂) = (μ(Ω∖Ω̂) + μ(Ω̂∖Ω)) / μ(Ω).
+pub fn delta(truth: &[DVec2], estimate: &[DVec2]) -> f64 {
+    let t = to_geo(truth);
+    let e = to_geo(estimate);
+    let true_area = valid_area(truth);
+    if true_area <= 0.0 {
+        return f64::NAN;
+    }
+    let xor = t.boolean_op_with_fill_rule(&e, OpType::Xor, FillRule::NonZero);
+    xor.unsigned_area() / true_area
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(cx: f64, cy: f64, h: f64) -> Vec<DVec2> {
+        vec![
+            DVec2::new(cx - h, cy - h),
+            DVec2::new(cx + h, cy - h),
+            DVec2::new(cx + h, cy + h),
+            DVec2::new(cx - h, cy + h),
+        ]
+    }
+
+    #[test]
+    fn identical_is_zero_disjoint_is_two() {
+        let a = square(0.0, 0.0, 1.0);
+        assert!(delta(&a, &a).abs() < 1e-12);
+        assert!((delta(&a, &square(10.0, 0.0, 1.0)) - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn half_overlap() {
+        // Shifted by one half-width: overlap 2 of 4, XOR = 4 → δ = 1.
+        let d = delta(&square(0.0, 0.0, 1.0), &square(1.0, 0.0, 1.0));
+        assert!((d - 1.0).abs() < 1e-12, "{d}");
+    }
+
+    #[test]
+    fn orientation_does_not_matter() {
+        let a = square(0.0, 0.0, 1.0);
+        let mut b = square(0.5, 0.0, 1.0);
+        b.reverse();
+        assert!((delta(&a, &b) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn self_intersecting_estimate_is_made_valid() {
+        // A square with a small twisted loop at one corner: non-zero keeps the loop's area.
+        let truth = square(0.0, 0.0, 1.0);
+        let est = vec![
+            DVec2::new(-1.0, -1.0),
+            DVec2::new(1.0, -1.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(1.2, 1.2),
+            DVec2::new(1.2, 1.0),
+            DVec2::new(1.0, 1.2),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(-1.0, 1.0),
+        ];
+        let d = delta(&truth, &est);
+        assert!(d.is_finite() && d > 0.0 && d < 0.02, "{d}");
+    }
+}

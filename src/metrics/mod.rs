@@ -1,0 +1,11 @@
+//! Error measures: δ (eq. 19), the distribution error ε_i (eq. 20) and running
+//! statistics for the summary. The total variation e(t) (eq. 21) comes from the
+//! field, which knows ∂γ/∂t.
+
+pub mod delta;
+pub mod distribution;
+pub mod stats;
+
+pub use delta::delta;
+pub use distribution::distribution_errors;
+pub use stats::RunningStats;

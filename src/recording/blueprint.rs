@@ -1,0 +1,31 @@
+//! The default viewer layout: the map of `world/` beside the metric plots.
+
+use rerun::blueprint::{
+    Blueprint, ContainerLike, Horizontal, Spatial2DView, TextLogView, TimeSeriesView, Vertical,
+};
+
+pub fn default_layout() -> Blueprint {
+    let map = Spatial2DView::new("map").with_origin("/world");
+    let plots = Vertical::new([
+        ContainerLike::from(
+            TimeSeriesView::new("δ: estimate, forecast, baseline").with_contents([
+                "/metrics/delta",
+                "/metrics/forecast_delta",
+                "/metrics/baseline_delta",
+            ]),
+        ),
+        ContainerLike::from(
+            TimeSeriesView::new("tracking error (m)").with_origin("/metrics/tracking_error"),
+        ),
+        ContainerLike::from(
+            TimeSeriesView::new("distribution error ε (m), total variation")
+                .with_contents(["/metrics/distribution_error/**", "/metrics/total_variation"]),
+        ),
+        ContainerLike::from(TextLogView::new("events").with_origin("/events")),
+    ]);
+    Blueprint::new(
+        Horizontal::new([ContainerLike::from(map), ContainerLike::from(plots)])
+            .with_column_shares([0.6, 0.4]),
+    )
+    .with_auto_views(false)
+}

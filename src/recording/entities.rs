@@ -1,0 +1,83 @@
+//! The entity-path tree of a recording (also documented in README.md).
+//!
+//! ```text
+//! world/                        2D map, metres
+//!   boundary/true               the true boundary (closed line strip)
+//!   boundary/estimate           the fitted curve γ̂(t,·), with ±2σ band strips
+//!   boundary/forecast           γ̂(t + horizon, ·)
+//!   boundary/baseline_polygon   the last-lap polygon baseline
+//!   boats/<i>                   hull outline at its pose; arrows: heading, port and starboard thrust
+//!   boats/<i>/path              the boat's recent path
+//!   samples                     the estimator's window samples, coloured by robot
+//!   piecewise/<i>               the cut polyline P'_i
+//!   flow                        current arrows on a grid (advected kind)
+//! metrics/
+//!   delta                       δ, eq. 19
+//!   forecast_delta              δ of the forecast, against the truth at t + horizon
+//!   baseline_delta              δ of the polygon baseline
+//!   tracking_error/<i>          boat i's distance to the true boundary, m
+//!   distribution_error/<i>      ε_i, eq. 20, m
+//!   total_variation             e(t), eq. 21, m/s
+//! events                        text log: enclosed, robot dropped, messages resent, faults
+//! ```
+
+pub const TIMELINE: &str = "sim_time";
+
+pub const TRUE_BOUNDARY: &str = "world/boundary/true";
+pub const ESTIMATE: &str = "world/boundary/estimate";
+pub const FORECAST: &str = "world/boundary/forecast";
+pub const BASELINE: &str = "world/boundary/baseline_polygon";
+pub const SAMPLES: &str = "world/samples";
+pub const FLOW: &str = "world/flow";
+pub const DELTA: &str = "metrics/delta";
+pub const FORECAST_DELTA: &str = "metrics/forecast_delta";
+pub const BASELINE_DELTA: &str = "metrics/baseline_delta";
+pub const TOTAL_VARIATION: &str = "metrics/total_variation";
+pub const EVENTS: &str = "events";
+
+pub fn boat(i: usize) -> String {
+    format!("world/boats/{i}")
+}
+pub fn boat_path(i: usize) -> String {
+    format!("world/boats/{i}/path")
+}
+pub fn piecewise(i: usize) -> String {
+    format!("world/piecewise/{i}")
+}
+pub fn tracking_error(i: usize) -> String {
+    format!("metrics/tracking_error/{i}")
+}
+pub fn distribution_error(i: usize) -> String {
+    format!("metrics/distribution_error/{i}")
+}
+
+/// Every entity a run with `robots` boats logs (the flow only for the advected kind).
+pub fn expected(robots: usize, with_flow: bool) -> Vec<String> {
+    let mut v: Vec<String> = [
+        TRUE_BOUNDARY,
+        ESTIMATE,
+        FORECAST,
+        BASELINE,
+        SAMPLES,
+        DELTA,
+        FORECAST_DELTA,
+        BASELINE_DELTA,
+        EVENTS,
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for i in 0..robots {
+        v.extend([
+            boat(i),
+            boat_path(i),
+            piecewise(i),
+            tracking_error(i),
+            distribution_error(i),
+        ]);
+    }
+    if with_flow {
+        v.push(FLOW.to_string());
+    }
+    v
+}

@@ -1,0 +1,287 @@
+//! Logging a run to Rerun. The runner hands over plain data (points, numbers);
+//! this module decides how it looks.
+
+use std::path::PathBuf;
+
+use rerun::{
+    Arrows2D, Color, LineStrips2D, Points2D, Radius, RecordingStream, RecordingStreamBuilder,
+    Scalars, TextLog,
+};
+
+use super::blueprint::default_layout;
+use super::entities as ent;
+use crate::geometry::DVec2;
+
+/// Where the recording goes: any combination of a file, a viewer to connect to, a spawned viewer.
+#[derive(Debug, Clone, Default)]
+pub struct Sinks {
+    pub rrd: Option<PathBuf>,
+    pub connect: Option<String>,
+    pub spawn: bool,
+}
+
+/// One boat's state for drawing.
+#[derive(Debug, Clone)]
+pub struct BoatFrame {
+    pub position: DVec2,
+    pub heading: f64,
+    pub length: f64,
+    pub width: f64,
+    /// Thruster world points and thrust as a fraction of the maximum (port, starboard).
+    pub thrusters: [(DVec2, f64); 2],
+    pub path: Vec<DVec2>,
+    pub piecewise: Vec<DVec2>,
+    pub tracking_error: f64,
+    pub distribution_error: Option<f64>,
+}
+
+pub struct Recorder {
+    rec: RecordingStream,
+}
+
+const PALETTE: [(u8, u8, u8); 10] = [
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (214, 39, 40),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
+    (127, 127, 127),
+    (188, 189, 34),
+    (23, 190, 207),
+];
+
+pub fn robot_color(i: usize) -> Color {
+    let (r, g, b) = PALETTE[i % PALETTE.len()];
+    Color::from_rgb(r, g, b)
+}
+
+fn xy(points: &[DVec2]) -> Vec<[f32; 2]> {
+    points.iter().map(|p| [p.x as f32, p.y as f32]).collect()
+}
+
+fn closed(points: &[DVec2]) -> Vec<[f32; 2]> {
+    let mut v = xy(points);
+    if let Some(&first) = v.first() {
+        v.push(first);
+    }
+    v
+}
+
+pub type RecordResult<T> = Result<T, String>;
+
+fn err(e: impl std::fmt::Display) -> String {
+    format!("recording: {e}")
+}
+
+impl Recorder {
+    /// Open the sinks. `recording_id` is derived from the scenario and seed so the same run
+    /// gets the same id.
+    pub fn open(
+        application: &'static str,
+        recording_id: &str,
+        sinks: &Sinks,
+    ) -> RecordResult<Self> {
+        use rerun::sink::{FileSink, GrpcSink, LogSink};
+        let mut list: Vec<Box<dyn LogSink>> = Vec::new();
+        if let Some(path) = &sinks.rrd {
+            list.push(Box::new(
+                FileSink::new(path.clone()).map_err(|e| format!("{}: {e}", path.display()))?,
+            ));
+        }
+        if sinks.spawn {
+            rerun::spawn(&rerun::SpawnOptions::default())
+                .map_err(|e| format!("--spawn: cannot start the rerun viewer: {e}"))?;
+            let uri = rerun::DEFAULT_CONNECT_URL.parse().map_err(err)?;
+            list.push(Box::new(GrpcSink::new(uri)));
+        }
+        if let Some(url) = &sinks.connect {
+            let uri = url
+                .parse()
+                .map_err(|e| format!("--connect: `{url}` is not a Rerun gRPC URL: {e}"))?;
+            list.push(Box::new(GrpcSink::new(uri)));
+        }
+        let rec = RecordingStreamBuilder::new(application)
+            .recording_id(recording_id)
+            .with_blueprint(default_layout())
+            .set_sinks(list)
+            .map_err(err)?;
+        rec.set_log_time_enabled(false);
+        rec.set_log_tick_enabled(false);
+        Ok(Self { rec })
+    }
+
+    pub fn set_time(&self, t: f64) {
+        self.rec.set_duration_secs(ent::TIMELINE, t);
+    }
+
+    fn log(&self, path: &str, what: &impl rerun::AsComponents) -> RecordResult<()> {
+        self.rec.log(path, what).map_err(err)
+    }
+
+    pub fn true_boundary(&self, poly: &[DVec2]) -> RecordResult<()> {
+        self.log(
+            ent::TRUE_BOUNDARY,
+            &LineStrips2D::new([closed(poly)])
+                .with_colors([Color::from_rgb(20, 20, 20)])
+                .with_radii([Radius::new_ui_points(1.5)]),
+        )
+    }
+
+    /// The fitted curve and its ±2σ band (two thin strips).
+    pub fn estimate(&self, curve: &[(DVec2, f64)]) -> RecordResult<()> {
+        let pts: Vec<DVec2> = curve.iter().map(|c| c.0).collect();
+        let n = pts.len();
+        let mut inner = Vec::with_capacity(n);
+        let mut outer = Vec::with_capacity(n);
+        for k in 0..n {
+            let tangent = pts[(k + 1) % n] - pts[(k + n - 1) % n];
+            let normal = DVec2::new(tangent.y, -tangent.x).normalize_or_zero();
+            inner.push(pts[k] - normal * (2.0 * curve[k].1));
+            outer.push(pts[k] + normal * (2.0 * curve[k].1));
+        }
+        let blue = Color::from_rgb(30, 110, 230);
+        let band = Color::from_unmultiplied_rgba(30, 110, 230, 110);
+        self.log(
+            ent::ESTIMATE,
+            &LineStrips2D::new([closed(&pts), closed(&inner), closed(&outer)])
+                .with_colors([blue, band, band])
+                .with_radii([
+                    Radius::new_ui_points(2.0),
+                    Radius::new_ui_points(0.75),
+                    Radius::new_ui_points(0.75),
+                ]),
+        )
+    }
+
+    pub fn forecast(&self, pts: &[DVec2]) -> RecordResult<()> {
+        self.log(
+            ent::FORECAST,
+            &LineStrips2D::new([closed(pts)])
+                .with_colors([Color::from_rgb(150, 60, 200)])
+                .with_radii([Radius::new_ui_points(1.0)]),
+        )
+    }
+
+    pub fn baseline(&self, pts: &[DVec2]) -> RecordResult<()> {
+        self.log(
+            ent::BASELINE,
+            &LineStrips2D::new([closed(pts)])
+                .with_colors([Color::from_rgb(230, 150, 20)])
+                .with_radii([Radius::new_ui_points(1.0)]),
+        )
+    }
+
+    pub fn samples(&self, samples: &[(usize, DVec2)]) -> RecordResult<()> {
+        let pos: Vec<[f32; 2]> = samples
+            .iter()
+            .map(|s| [s.1.x as f32, s.1.y as f32])
+            .collect();
+        let colors: Vec<Color> = samples.iter().map(|s| robot_color(s.0)).collect();
+        self.log(
+            ent::SAMPLES,
+            &Points2D::new(pos)
+                .with_colors(colors)
+                .with_radii([Radius::new_ui_points(2.0)]),
+        )
+    }
+
+    pub fn boats(&self, boats: &[Option<BoatFrame>]) -> RecordResult<()> {
+        for (i, boat) in boats.iter().enumerate() {
+            let Some(b) = boat else { continue };
+            let color = robot_color(i);
+            let (s, c) = b.heading.sin_cos();
+            let body = |x: f64, y: f64| b.position + DVec2::new(c * x - s * y, s * x + c * y);
+            let (hl, hw) = (0.5 * b.length, 0.5 * b.width);
+            let hull = [
+                body(-hl, -hw),
+                body(0.6 * hl, -hw),
+                body(hl, 0.0),
+                body(0.6 * hl, hw),
+                body(-hl, hw),
+            ];
+            self.log(
+                &ent::boat(i),
+                &LineStrips2D::new([closed(&hull)])
+                    .with_colors([color])
+                    .with_radii([Radius::new_ui_points(1.5)]),
+            )?;
+            // Heading arrow (hull length ahead) and thrust arrows (length ∝ thrust).
+            let fwd = DVec2::new(c, s);
+            let mut origins = vec![b.position];
+            let mut vectors = vec![fwd * (2.0 * b.length)];
+            for (p, frac) in b.thrusters {
+                origins.push(p);
+                vectors.push(fwd * (frac * 1.5 * b.length));
+            }
+            self.log(
+                &ent::boat(i),
+                &Arrows2D::from_vectors(xy(&vectors))
+                    .with_origins(xy(&origins))
+                    .with_colors([
+                        color,
+                        Color::from_rgb(220, 60, 60),
+                        Color::from_rgb(60, 180, 60),
+                    ]),
+            )?;
+            self.log(
+                &ent::boat_path(i),
+                &LineStrips2D::new([xy(&b.path)])
+                    .with_colors([Color::from_unmultiplied_rgba(
+                        PALETTE[i % PALETTE.len()].0,
+                        PALETTE[i % PALETTE.len()].1,
+                        PALETTE[i % PALETTE.len()].2,
+                        120,
+                    )])
+                    .with_radii([Radius::new_ui_points(0.75)]),
+            )?;
+            self.log(
+                &ent::piecewise(i),
+                &LineStrips2D::new([xy(&b.piecewise)])
+                    .with_colors([color])
+                    .with_radii([Radius::new_ui_points(3.0)]),
+            )?;
+            self.scalar(&ent::tracking_error(i), b.tracking_error)?;
+            if let Some(e) = b.distribution_error {
+                self.scalar(&ent::distribution_error(i), e)?;
+            }
+        }
+        Ok(())
+    }
+
+    pub fn flow(&self, arrows: &[(DVec2, DVec2)]) -> RecordResult<()> {
+        let origins: Vec<DVec2> = arrows.iter().map(|a| a.0).collect();
+        let vectors: Vec<DVec2> = arrows.iter().map(|a| a.1).collect();
+        self.log(
+            ent::FLOW,
+            &Arrows2D::from_vectors(xy(&vectors))
+                .with_origins(xy(&origins))
+                .with_colors([Color::from_unmultiplied_rgba(90, 160, 220, 140)]),
+        )
+    }
+
+    pub fn scalar(&self, path: &str, value: f64) -> RecordResult<()> {
+        if value.is_finite() {
+            self.log(path, &Scalars::single(value))
+        } else {
+            Ok(())
+        }
+    }
+
+    pub fn event(&self, text: &str, warn: bool) -> RecordResult<()> {
+        let level = if warn {
+            rerun::TextLogLevel::WARN
+        } else {
+            rerun::TextLogLevel::INFO
+        };
+        self.log(ent::EVENTS, &TextLog::new(text).with_level(level))
+    }
+
+    /// Flush everything; the file sink writes its footer when the stream closes.
+    pub fn finish(self) -> RecordResult<()> {
+        self.rec.flush_blocking().map_err(err)?;
+        drop(self.rec);
+        Ok(())
+    }
+}

@@ -1,0 +1,129 @@
+//! How the robots move: Rapier boats or the paper's kinematic robots, behind one
+//! interface so the sampling, spacing and estimation code is shared.
+
+use crate::boats::hull::BoatParams;
+use crate::boats::kinematic::KinematicRobot;
+use crate::boats::physics::BoatWorld;
+use crate::boats::{BoatState, Thrust};
+use crate::control::mixer::{MotionEstimate, mix};
+use crate::control::tracker::BangBangTracker;
+use crate::geometry::DVec2;
+
+pub enum Fleet {
+    Physics {
+        world: BoatWorld,
+        estimates: Vec<MotionEstimate>,
+        tracker: BangBangTracker,
+    },
+    Kinematic {
+        robots: Vec<KinematicRobot>,
+    },
+}
+
+impl Fleet {
+    pub fn physics(params: BoatParams, poses: &[(DVec2, f64)], dt: f64) -> Self {
+        let tracker = BangBangTracker::new(params.turn_rate);
+        Fleet::Physics {
+            world: BoatWorld::new(params, poses, dt),
+            estimates: vec![MotionEstimate::default(); poses.len()],
+            tracker,
+        }
+    }
+
+    pub fn kinematic(starts: &[DVec2], boundary: &[DVec2]) -> Self {
+        Fleet::Kinematic {
+            robots: starts
+                .iter()
+                .map(|&p| KinematicRobot::new(p, boundary))
+                .collect(),
+        }
+    }
+
+    pub fn state(&self, i: usize) -> BoatState {
+        match self {
+            Fleet::Physics { world, .. } => world.state(i),
+            Fleet::Kinematic { robots } => robots[i].state(),
+        }
+    }
+
+    pub fn params(&self) -> Option<&BoatParams> {
+        match self {
+            Fleet::Physics { world, .. } => Some(world.params()),
+            Fleet::Kinematic { .. } => None,
+        }
+    }
+
+    pub fn thrust(&self, i: usize) -> Thrust {
+        match self {
+            Fleet::Physics { world, .. } => world.thrust(i),
+            Fleet::Kinematic { .. } => Thrust::default(),
+        }
+    }
+
+    pub fn thruster_points(&self, i: usize) -> (DVec2, DVec2) {
+        match self {
+            Fleet::Physics { world, .. } => world.thruster_points(i),
+            Fleet::Kinematic { robots } => {
+                let p = robots[i].state().position;
+                (p, p)
+            }
+        }
+    }
+
+    pub fn remove(&mut self, i: usize) {
+        if let Fleet::Physics { world, .. } = self {
+            world.remove(i);
+        }
+    }
+
+    pub fn set_stuck(&mut self, i: usize, port: bool, starboard: bool) {
+        if let Fleet::Physics { world, .. } = self {
+            world.set_stuck(i, port, starboard);
+        }
+    }
+
+    /// Speed estimate a robot's own sensors give (commanded speed in kinematic mode).
+    pub fn motion_estimate(&mut self, i: usize) -> Option<&mut MotionEstimate> {
+        match self {
+            Fleet::Physics { estimates, .. } => Some(&mut estimates[i]),
+            Fleet::Kinematic { .. } => None,
+        }
+    }
+
+    /// Physics: steer boat i by the bang-bang tracker at commanded speed `speed`.
+    pub fn command(&mut self, i: usize, inside: bool, found_boundary: bool, speed: f64) {
+        if let Fleet::Physics {
+            world,
+            estimates,
+            tracker,
+        } = self
+        {
+            let yaw = tracker.yaw_rate(inside, found_boundary);
+            let thrust = mix(world.params(), &estimates[i], speed, yaw);
+            world.set_command(i, thrust);
+        }
+    }
+
+    /// Advance one step. Kinematic robots get `boundary` (the truth at the new time) and their speeds.
+    pub fn step(
+        &mut self,
+        dt: f64,
+        current: impl Fn(DVec2) -> DVec2,
+        boundary: Option<&[DVec2]>,
+        speeds: &[f64],
+        active: &[bool],
+    ) {
+        match self {
+            Fleet::Physics { world, .. } => world.step(current),
+            Fleet::Kinematic { robots } => {
+                if let Some(poly) = boundary {
+                    for (i, r) in robots.iter_mut().enumerate() {
+                        if active[i] {
+                            r.step(poly, speeds[i] * dt, dt);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

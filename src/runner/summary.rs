@@ -1,0 +1,100 @@
+//! The end-of-run summary: JSON for `--summary`, and the same figures on stdout.
+
+use serde::Serialize;
+
+use crate::metrics::stats::StatsSummary;
+
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Summary {
+    pub scenario: String,
+    pub robots: usize,
+    pub seed: u64,
+    pub mode: String,
+    /// Simulated seconds actually run (less than asked if stopped early).
+    pub duration_s: f64,
+    pub wall_s: f64,
+    pub realtime_factor: f64,
+    pub enclosed_at_s: Option<f64>,
+    /// Samples given a curve parameter and passed to the estimator.
+    pub samples: usize,
+    pub ring_messages: u64,
+    pub ring_bytes: u64,
+    pub ring_resent: u64,
+    /// δ of the estimate (eq. 19), at the recording rate, from the first tick at which
+    /// every robot's window is full (after enclosure).
+    pub delta: StatsSummary,
+    /// δ of the forecast made `forecast_horizon_s` earlier, against the truth now.
+    pub forecast_delta: StatsSummary,
+    pub baseline_delta: StatsSummary,
+    /// Per tick, the mean over active boats of |distance to the true boundary|, m.
+    pub tracking_error_m: StatsSummary,
+    /// Per tick, the mean over robots of |ε_i| (eq. 20), m.
+    pub distribution_error: StatsSummary,
+    pub forecast_horizon_s: f64,
+    pub active_robots: usize,
+    pub stopped_early: bool,
+}
+
+impl Summary {
+    /// Human-readable lines for stdout.
+    pub fn to_text(&self) -> String {
+        let f = |s: &StatsSummary, scale: f64, unit: &str| match (s.mean, s.max, s.last) {
+            (Some(m), Some(x), Some(l)) => {
+                format!(
+                    "mean {:.3}{unit}  max {:.3}{unit}  final {:.3}{unit}",
+                    m * scale,
+                    x * scale,
+                    l * scale
+                )
+            }
+            _ => "n/a".to_string(),
+        };
+        let mut out = String::new();
+        out.push_str(&format!(
+            "{}: {} robots ({}), seed {}, {:.1} s simulated in {:.2} s ({:.0}x real time){}\n",
+            self.scenario,
+            self.robots,
+            self.mode,
+            self.seed,
+            self.duration_s,
+            self.wall_s,
+            self.realtime_factor,
+            if self.stopped_early {
+                ", stopped early"
+            } else {
+                ""
+            }
+        ));
+        out.push_str(&format!(
+            "  enclosed at      {}\n",
+            self.enclosed_at_s
+                .map_or("never".to_string(), |t| format!("{t:.1} s"))
+        ));
+        out.push_str(&format!(
+            "  samples          {}   ring: {} messages, {} bytes, {} resent\n",
+            self.samples, self.ring_messages, self.ring_bytes, self.ring_resent
+        ));
+        out.push_str(&format!(
+            "  delta            {}\n",
+            f(&self.delta, 100.0, "%")
+        ));
+        out.push_str(&format!(
+            "  forecast delta   {}   (horizon {:.0} s)\n",
+            f(&self.forecast_delta, 100.0, "%"),
+            self.forecast_horizon_s
+        ));
+        out.push_str(&format!(
+            "  baseline delta   {}\n",
+            f(&self.baseline_delta, 100.0, "%")
+        ));
+        out.push_str(&format!(
+            "  tracking error   {}\n",
+            f(&self.tracking_error_m, 1.0, " m")
+        ));
+        out.push_str(&format!(
+            "  distribution err {}\n",
+            f(&self.distribution_error, 1.0, " m")
+        ));
+        out
+    }
+}

@@ -1,0 +1,162 @@
+//! Cutting a robot's path where its predecessor's ż line crosses it (Sec. 3.2).
+//!
+//! The line through the predecessor's latest sample z_{i−1}, along ż_{i−1}, is
+//! intersected with the robot's own path P_i. Only the part of the line within
+//! `radius` of z_{i−1} counts, so that the far side of the region is never taken
+//! for the near one. Of several crossings the most recent is used (the paper's
+//! first special case). Where ż = 0, or the line misses the path (a static
+//! boundary, a tangential ż), the nearest point of the path to z_{i−1} is used if
+//! it lies within `radius` (the paper's second special case, p_i = z_{i−1}).
+
+use std::collections::VecDeque;
+
+use crate::geometry::{DVec2, closest_on_segment, segment_intersection};
+
+/// One point of a robot's path, with its curve parameter once one is assigned.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathPoint {
+    pub t: f64,
+    pub p: DVec2,
+    /// Unwrapped curve parameter; NaN before the initial parameterization.
+    pub s: f64,
+    /// A real sample (true) or a point interpolated at a cut (false).
+    pub observed: bool,
+}
+
+/// Where a path is cut: segment `index` (from point index to index+1), fraction `u`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cut {
+    pub index: usize,
+    pub u: f64,
+    pub point: DVec2,
+}
+
+impl Cut {
+    /// The path point at the cut, with t and s interpolated.
+    pub fn interpolate(&self, path: &VecDeque<PathPoint>) -> PathPoint {
+        let a = path[self.index];
+        let b = path[(self.index + 1).min(path.len() - 1)];
+        PathPoint {
+            t: a.t + (b.t - a.t) * self.u,
+            p: self.point,
+            s: a.s + (b.s - a.s) * self.u,
+            observed: self.u == 0.0 && a.observed,
+        }
+    }
+}
+
+/// Find the cut of `path` (oldest first) by the line through `z` along `zdot`.
+pub fn find_cut(path: &VecDeque<PathPoint>, z: DVec2, zdot: DVec2, radius: f64) -> Option<Cut> {
+    if path.len() < 2 {
+        return None;
+    }
+    let dir = zdot.normalize_or_zero();
+    if dir != DVec2::ZERO {
+        let a = z - dir * radius;
+        let b = z + dir * radius;
+        for i in (0..path.len() - 1).rev() {
+            let (p, q) = (path[i].p, path[i + 1].p);
+            if let Some((_, v)) = segment_intersection(a, b, p, q) {
+                return Some(Cut {
+                    index: i,
+                    u: v,
+                    point: p.lerp(q, v),
+                });
+            }
+        }
+    }
+    let mut best: Option<(Cut, f64)> = None;
+    for i in (0..path.len() - 1).rev() {
+        let (c, u) = closest_on_segment(z, path[i].p, path[i + 1].p);
+        let d = c.distance(z);
+        if d <= radius && best.is_none_or(|(_, bd)| d < bd) {
+            best = Some((
+                Cut {
+                    index: i,
+                    u,
+                    point: c,
+                },
+                d,
+            ));
+        }
+    }
+    best.map(|(c, _)| c)
+}
+
+/// Drop everything older than the cut and start the path at the cut point.
+pub fn apply_cut(path: &mut VecDeque<PathPoint>, cut: &Cut) {
+    let start = cut.interpolate(path);
+    path.drain(..=cut.index);
+    if path.front().is_none_or(|f| f.p.distance(start.p) > 1e-12) {
+        path.push_front(start);
+    }
+}
+
+pub fn path_length(path: &VecDeque<PathPoint>) -> f64 {
+    path.iter()
+        .zip(path.iter().skip(1))
+        .map(|(a, b)| a.p.distance(b.p))
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line_path(n: usize) -> VecDeque<PathPoint> {
+        (0..n)
+            .map(|k| PathPoint {
+                t: k as f64,
+                p: DVec2::new(k as f64, 0.0),
+                s: k as f64 * 0.1,
+                observed: true,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn cuts_at_line_crossing_and_interpolates() {
+        let mut path = line_path(10);
+        let cut = find_cut(&path, DVec2::new(3.5, 1.0), DVec2::new(0.0, -1.0), 5.0).unwrap();
+        assert_eq!(cut.index, 3);
+        assert!((cut.u - 0.5).abs() < 1e-12);
+        apply_cut(&mut path, &cut);
+        assert!((path[0].p.x - 3.5).abs() < 1e-12);
+        assert!((path[0].s - 0.35).abs() < 1e-12);
+        assert!((path_length(&path) - 5.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn most_recent_of_several_crossings() {
+        // A path that crosses x = 2 three times.
+        let pts = [
+            (0.0, 0.0),
+            (3.0, 0.0),
+            (3.0, 1.0),
+            (1.0, 1.0),
+            (1.0, 2.0),
+            (3.0, 2.0),
+        ];
+        let path: VecDeque<PathPoint> = pts
+            .iter()
+            .enumerate()
+            .map(|(k, &(x, y))| PathPoint {
+                t: k as f64,
+                p: DVec2::new(x, y),
+                s: 0.0,
+                observed: true,
+            })
+            .collect();
+        let cut = find_cut(&path, DVec2::new(2.0, 1.0), DVec2::new(0.0, 1.0), 5.0).unwrap();
+        assert_eq!(cut.index, 4);
+    }
+
+    #[test]
+    fn zero_zdot_uses_nearest_point_and_radius_limits() {
+        let path = line_path(10);
+        let cut = find_cut(&path, DVec2::new(4.2, 0.3), DVec2::ZERO, 1.0).unwrap();
+        assert!((cut.point - DVec2::new(4.2, 0.0)).length() < 1e-12);
+        assert!(find_cut(&path, DVec2::new(4.2, 3.0), DVec2::ZERO, 1.0).is_none());
+        assert!(find_cut(&path, DVec2::new(4.2, 3.0), DVec2::new(0.0, 1.0), 1.0).is_none());
+    }
+}

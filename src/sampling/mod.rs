@@ -1,0 +1,406 @@
+//! Cooperative sampling, Secs. 3 and 4: enclosing the boundary, cutting the
+//! robots' paths into a piecewise boundary, and giving every sample a curve
+//! parameter s.
+//!
+//! The logic is the decentralised one of Sec. 3.3, run for all robots in one
+//! place; every exchange goes through [`RingNetwork`] and is counted:
+//!
+//! - each period, robot i sends its sample and ż to its successor (forward);
+//! - with it, the successor cuts its own path P_{i+1} where i's ż line crosses it;
+//! - before enclosure, a flag token (logical AND) goes once round the ring; when
+//!   every robot's cut exists, the boundary is enclosed and the leader collects
+//!   the cut polylines P'_i and assigns s by eq. 5;
+//! - after enclosure, each robot sends (ℓ_i, s at its cut) back to its
+//!   predecessor, and a token sums ℓ = Σℓ_i round the ring.
+//!
+//! After the initial parameterization, eq. 5 is re-applied every period on the
+//! current piecewise boundary, anchored at the leader (see
+//! [`CooperativeSampler::label_from_leader`]): the robots agree on s through the
+//! geometry and cannot drift apart. Each robot's s is continuous and
+//! ever-increasing across laps. The leader's own s advances by arc length and is
+//! nudged, with gain [`LEADER_CONSENSUS_GAIN`], towards the label robot 0 gave
+//! the place where the leader now is (the s at robot 0's cut), which keeps the
+//! common origin attached to the boundary rather than slipping with the breathing
+//! of the perimeter.
+
+pub mod cut;
+
+use std::collections::VecDeque;
+
+use crate::comms::RingNetwork;
+use crate::estimation::Sample;
+use crate::geometry::{DVec2, wrap_unit};
+use cut::{PathPoint, apply_cut, find_cut, path_length};
+
+/// Fraction of the leader's label disagreement with robot 0 removed per sample.
+pub const LEADER_CONSENSUS_GAIN: f64 = 0.05;
+/// Longest path kept when cuts keep failing (e.g. right after a dropout).
+pub const MAX_PATH_POINTS: usize = 20_000;
+
+const FORWARD_BYTES: usize = 5 * 8; // t, z, ż
+const BACKWARD_BYTES: usize = 2 * 8; // ℓ_i, s at the cut
+const FLAG_BYTES: usize = 1;
+const SUM_BYTES: usize = 8;
+const LABEL_TOKEN_BYTES: usize = 2 * 8; // s of the leader, running Σℓ
+const POINT_BYTES: usize = 3 * 8; // t, x, y
+
+/// One robot's observation this sample period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    pub t: f64,
+    /// Sensed position.
+    pub p: DVec2,
+    /// ż: measured boundary velocity, or the perpendicular of the robot's velocity.
+    pub zdot: DVec2,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum SamplingEvent {
+    Enclosed { t: f64 },
+}
+
+#[derive(Debug, Clone)]
+struct RobotSampler {
+    path: VecDeque<PathPoint>,
+    latest: Option<Observation>,
+    /// ℓ_i, the length of P'_i.
+    length: f64,
+    /// ℓ_{i+1}, as last received from the successor.
+    successor_length: f64,
+    /// s at this robot's cut, sent back to the predecessor.
+    cut_s: Option<f64>,
+    /// Whether the predecessor's line crosses this robot's path (local enclosure).
+    closed: bool,
+}
+
+pub struct CooperativeSampler {
+    robots: Vec<RobotSampler>,
+    cut_radius: f64,
+    enclosed_at: Option<f64>,
+    total_length: f64,
+}
+
+impl CooperativeSampler {
+    pub fn new(robots: usize, cut_radius: f64) -> Self {
+        let r = RobotSampler {
+            path: VecDeque::new(),
+            latest: None,
+            length: 0.0,
+            successor_length: 0.0,
+            cut_s: None,
+            closed: false,
+        };
+        Self {
+            robots: vec![r; robots],
+            cut_radius,
+            enclosed_at: None,
+            total_length: 0.0,
+        }
+    }
+
+    pub fn enclosed_at(&self) -> Option<f64> {
+        self.enclosed_at
+    }
+
+    /// ℓ_i of a robot (0 before enclosure).
+    pub fn length(&self, robot: usize) -> f64 {
+        self.robots[robot].length
+    }
+
+    /// ℓ_{i+1} as the robot last heard it.
+    pub fn successor_length(&self, robot: usize) -> f64 {
+        self.robots[robot].successor_length
+    }
+
+    /// ℓ = Σ ℓ_i as last summed round the ring.
+    pub fn total_length(&self) -> f64 {
+        self.total_length
+    }
+
+    /// The robot's current path: P_i before enclosure, the cut polyline P'_i after.
+    pub fn path(&self, robot: usize) -> impl Iterator<Item = DVec2> + '_ {
+        self.robots[robot].path.iter().map(|p| p.p)
+    }
+
+    /// One sample period. Returns the samples that now carry an s, for the estimator.
+    pub fn step(
+        &mut self,
+        observations: &[Option<Observation>],
+        ring: &mut RingNetwork,
+        events: &mut Vec<SamplingEvent>,
+    ) -> Vec<(usize, Sample)> {
+        let members: Vec<usize> = ring.members().to_vec();
+        let mut new_points: Vec<usize> = Vec::new();
+        for &i in &members {
+            if let Some(obs) = observations[i] {
+                let r = &mut self.robots[i];
+                r.path.push_back(PathPoint {
+                    t: obs.t,
+                    p: obs.p,
+                    s: f64::NAN,
+                    observed: true,
+                });
+                if r.path.len() > MAX_PATH_POINTS {
+                    r.path.pop_front();
+                }
+                r.latest = Some(obs);
+                new_points.push(i);
+                ring.send(i, ring.successor(i), FORWARD_BYTES);
+            }
+        }
+        if members.len() < 2 {
+            return self.step_alone(&members, &new_points, events);
+        }
+
+        // Each robot cuts its own path with its predecessor's ż line.
+        let mut cuts = Vec::with_capacity(members.len());
+        for &i in &members {
+            let pred = ring.predecessor(i);
+            let cut = self.robots[pred]
+                .latest
+                .and_then(|z| find_cut(&self.robots[i].path, z.p, z.zdot, self.cut_radius));
+            self.robots[i].closed = cut.is_some();
+            cuts.push((i, cut));
+        }
+
+        if self.enclosed_at.is_none() {
+            // The AND token goes once round the ring.
+            circulate(ring, members[0], FLAG_BYTES);
+            if !members.iter().all(|&i| self.robots[i].closed) {
+                return Vec::new();
+            }
+            let t = members
+                .iter()
+                .filter_map(|&i| self.robots[i].latest)
+                .map(|o| o.t)
+                .fold(0.0, f64::max);
+            self.enclosed_at = Some(t);
+            events.push(SamplingEvent::Enclosed { t });
+            return self.initial_parameterization(&members, &cuts, ring);
+        }
+
+        for (i, cut) in &cuts {
+            let r = &mut self.robots[*i];
+            if let Some(c) = cut {
+                let at = c.interpolate(&r.path);
+                r.cut_s = Some(at.s);
+                apply_cut(&mut r.path, c);
+            } else {
+                r.cut_s = None;
+            }
+            r.length = path_length(&r.path);
+        }
+        for &i in &members {
+            let pred = ring.predecessor(i);
+            ring.send(i, pred, BACKWARD_BYTES);
+            self.robots[pred].successor_length = self.robots[i].length;
+        }
+        self.total_length = members.iter().map(|&i| self.robots[i].length).sum();
+        self.label_from_leader(&members, &new_points, ring)
+    }
+
+    /// Eq. 5 re-applied every period, anchored at the leader (the last robot).
+    ///
+    /// The leader's own s advances by arc length, Δs = ‖Δz‖/ℓ. A token then goes
+    /// round the ring from the leader carrying its s and the running sum of ℓ, so
+    /// robot k (k-th after the leader) is placed at s_leader + Σ_{l≤k} ℓ_l / ℓ on the
+    /// current piecewise boundary, unwrapped to the lap nearest its own arc-length
+    /// prediction. Robots thus agree on s through the geometry of the piecewise
+    /// boundary and cannot drift apart; only the common origin moves, slowly.
+    fn label_from_leader(
+        &mut self,
+        members: &[usize],
+        new_points: &[usize],
+        ring: &mut RingNetwork,
+    ) -> Vec<(usize, Sample)> {
+        let total = self.total_length;
+        let leader = *members.last().expect("ring has members");
+        let mut out = Vec::new();
+        if total <= 0.0 {
+            return out;
+        }
+        if new_points.contains(&leader) {
+            // Nudge the leader towards the label robot 0 gave the place where the leader now is.
+            let gain = LEADER_CONSENSUS_GAIN;
+            let first = members[0];
+            let place = self.robots[first].cut_s.map(|c| {
+                let r = &self.robots[leader].path;
+                let n = r.len();
+                let predicted = if n >= 2 {
+                    r[n - 2].s + r[n - 2].p.distance(r[n - 1].p) / total
+                } else {
+                    c
+                };
+                predicted + gain * wrap_unit(c - predicted)
+            });
+            if let Some(sample) = self.advance_by_arc(leader, place) {
+                out.push((leader, sample));
+            }
+        }
+        let s_leader = self.robots[leader].path.back().map_or(f64::NAN, |p| p.s);
+        if !s_leader.is_finite() {
+            return out;
+        }
+        let mut cumulative = 0.0;
+        for &i in members.iter().take(members.len() - 1) {
+            ring.send(ring.predecessor(i), i, LABEL_TOKEN_BYTES);
+            cumulative += self.robots[i].length;
+            if !new_points.contains(&i) {
+                continue;
+            }
+            let place = s_leader + cumulative / total;
+            if let Some(sample) = self.advance_by_arc(i, Some(place)) {
+                out.push((i, sample));
+            }
+        }
+        out
+    }
+
+    /// Label the newest path point: by arc length from the previous one, or at `place`
+    /// (mod 1) on the lap nearest that arc-length prediction. Never decreasing.
+    fn advance_by_arc(&mut self, i: usize, place: Option<f64>) -> Option<Sample> {
+        let total = self.total_length;
+        let r = &mut self.robots[i];
+        let n = r.path.len();
+        if n < 2 || total <= 0.0 {
+            return None;
+        }
+        let prev = r.path[n - 2];
+        let predicted = prev.s + prev.p.distance(r.path[n - 1].p) / total;
+        let s = match place {
+            Some(place) => predicted + wrap_unit(place - predicted),
+            None => predicted,
+        }
+        .max(prev.s);
+        let last = &mut r.path[n - 1];
+        last.s = s;
+        Some(Sample {
+            t: last.t,
+            s,
+            p: last.p,
+        })
+    }
+
+    /// A lone robot (n = 1, or the last one left) encloses when its path closes on itself.
+    fn step_alone(
+        &mut self,
+        members: &[usize],
+        new_points: &[usize],
+        events: &mut Vec<SamplingEvent>,
+    ) -> Vec<(usize, Sample)> {
+        let Some(&i) = members.first() else {
+            return Vec::new();
+        };
+        let r = &mut self.robots[i];
+        let Some(z) = r.latest else { return Vec::new() };
+        // Look for the crossing among points older than half the path, so the robot does
+        // not "cut" at its own last step.
+        let half = r.path.len() / 2;
+        let older: VecDeque<PathPoint> = r.path.iter().take(half.max(2)).copied().collect();
+        let cut = if half >= 2 {
+            find_cut(&older, z.p, z.zdot, self.cut_radius)
+        } else {
+            None
+        };
+        if self.enclosed_at.is_none() {
+            let Some(c) = cut else { return Vec::new() };
+            self.enclosed_at = Some(z.t);
+            events.push(SamplingEvent::Enclosed { t: z.t });
+            apply_cut(&mut r.path, &c);
+            r.length = path_length(&r.path);
+            return self.label_initial(&[i]);
+        }
+        if let Some(c) = cut {
+            apply_cut(&mut r.path, &c);
+        }
+        r.length = path_length(&r.path);
+        self.total_length = r.length;
+        r.successor_length = r.length;
+        if new_points.contains(&i) {
+            self.advance_by_arc(i, None)
+                .map(|s| vec![(i, s)])
+                .unwrap_or_default()
+        } else {
+            Vec::new()
+        }
+    }
+
+    /// Cut every path, collect P'_i at the leader, assign s by eq. 5.
+    fn initial_parameterization(
+        &mut self,
+        members: &[usize],
+        cuts: &[(usize, Option<cut::Cut>)],
+        ring: &mut RingNetwork,
+    ) -> Vec<(usize, Sample)> {
+        for (i, c) in cuts {
+            let r = &mut self.robots[*i];
+            if let Some(c) = c {
+                apply_cut(&mut r.path, c);
+            }
+            r.length = path_length(&r.path);
+        }
+        // The leader (last robot) gathers the polylines and shares the offsets.
+        let leader = *members.last().expect("ring has members");
+        let mut at = leader;
+        let mut carried = 0;
+        for _ in 0..members.len() {
+            let next = ring.predecessor(at);
+            carried += self.robots[at].path.len() * POINT_BYTES;
+            ring.send(at, next, carried);
+            at = next;
+        }
+        circulate(ring, leader, members.len() * SUM_BYTES);
+        self.label_initial(members)
+    }
+
+    /// Eq. 5: s_ij = (Σ_{l<i} ℓ_l + arc length to sample j along P'_i) / ℓ.
+    fn label_initial(&mut self, members: &[usize]) -> Vec<(usize, Sample)> {
+        let total: f64 = members.iter().map(|&i| self.robots[i].length).sum();
+        self.total_length = total;
+        let mut offset = 0.0;
+        let mut out = Vec::new();
+        for (k, &i) in members.iter().enumerate() {
+            let succ = members[(k + 1) % members.len()];
+            let succ_len = self.robots[succ].length;
+            let r = &mut self.robots[i];
+            r.successor_length = succ_len;
+            let mut arc = 0.0;
+            let mut prev: Option<DVec2> = None;
+            for pt in r.path.iter_mut() {
+                if let Some(q) = prev {
+                    arc += q.distance(pt.p);
+                }
+                prev = Some(pt.p);
+                pt.s = if total > 0.0 {
+                    (offset + arc) / total
+                } else {
+                    0.0
+                };
+            }
+            // Interpolated cut points are not samples.
+            for pt in r.path.iter().filter(|pt| pt.observed) {
+                out.push((
+                    i,
+                    Sample {
+                        t: pt.t,
+                        s: pt.s,
+                        p: pt.p,
+                    },
+                ));
+            }
+            offset += r.length;
+        }
+        out.sort_by(|a, b| a.1.t.total_cmp(&b.1.t).then(a.0.cmp(&b.0)));
+        out
+    }
+}
+
+/// A token once round the ring from `start`: n messages.
+fn circulate(ring: &mut RingNetwork, start: usize, bytes: usize) {
+    let mut at = start;
+    for _ in 0..ring.len() {
+        let next = ring.successor(at);
+        ring.send(at, next, bytes);
+        at = next;
+    }
+}
