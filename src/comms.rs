@@ -56,10 +56,7 @@ impl RingNetwork {
     }
 
     fn position(&self, robot: usize) -> usize {
-        self.members
-            .iter()
-            .position(|&m| m == robot)
-            .expect("robot is a ring member")
+        self.members.iter().position(|&m| m == robot).expect("robot is a ring member")
     }
 
     /// The robot ahead (i + 1).

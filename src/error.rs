@@ -96,11 +96,7 @@ pub fn check_range(field: &str, value: f64, lo: f64, hi: f64) -> InputResult<()>
 /// Check that a number is finite and strictly positive.
 pub fn check_positive(field: &str, value: f64) -> InputResult<()> {
     if !value.is_finite() || value <= 0.0 {
-        return Err(InputError::new(
-            None,
-            Some(field),
-            format!("must be a positive number (got {value})"),
-        ));
+        return Err(InputError::new(None, Some(field), format!("must be a positive number (got {value})")));
     }
     Ok(())
 }

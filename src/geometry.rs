@@ -61,11 +61,7 @@ pub fn segment_intersection(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> Option<(f
     let qp = c - a;
     let u = qp.perp_dot(s) / denom;
     let v = qp.perp_dot(r) / denom;
-    if (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v) {
-        Some((u, v))
-    } else {
-        None
-    }
+    if (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v) { Some((u, v)) } else { None }
 }
 
 /// Resample a closed polygon to `n` points evenly spaced in arc length.
@@ -85,11 +81,7 @@ pub fn resample_closed(poly: &[DVec2], n: usize) -> Vec<DVec2> {
             let b = poly[(seg + 1) % m];
             let len = a.distance(b);
             if seg_start + len >= target || seg >= m - 1 {
-                let u = if len > 0.0 {
-                    ((target - seg_start) / len).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
+                let u = if len > 0.0 { ((target - seg_start) / len).clamp(0.0, 1.0) } else { 0.0 };
                 out.push(a.lerp(b, u));
                 break;
             }
@@ -144,12 +136,8 @@ mod tests {
 
     #[test]
     fn square_area_and_orientation() {
-        let mut sq = vec![
-            DVec2::new(0.0, 0.0),
-            DVec2::new(0.0, 2.0),
-            DVec2::new(2.0, 2.0),
-            DVec2::new(2.0, 0.0),
-        ];
+        let mut sq =
+            vec![DVec2::new(0.0, 0.0), DVec2::new(0.0, 2.0), DVec2::new(2.0, 2.0), DVec2::new(2.0, 0.0)];
         assert_eq!(signed_area(&sq), -4.0);
         make_ccw(&mut sq);
         assert_eq!(signed_area(&sq), 4.0);
@@ -159,12 +147,7 @@ mod tests {
 
     #[test]
     fn bow_tie_is_not_simple() {
-        let bow = [
-            DVec2::new(0.0, 0.0),
-            DVec2::new(1.0, 1.0),
-            DVec2::new(1.0, 0.0),
-            DVec2::new(0.0, 1.0),
-        ];
+        let bow = [DVec2::new(0.0, 0.0), DVec2::new(1.0, 1.0), DVec2::new(1.0, 0.0), DVec2::new(0.0, 1.0)];
         assert!(!is_simple(&bow));
     }
 

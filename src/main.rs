@@ -89,21 +89,9 @@ fn main() -> ExitCode {
 
 fn dispatch(cmd: Command) -> Result<(), String> {
     match cmd {
-        Command::Run {
-            scenario,
-            rrd,
-            connect,
-            spawn,
-            seed,
-            robots,
-            duration,
-            summary,
-            history,
-            quiet,
-        } => {
+        Command::Run { scenario, rrd, connect, spawn, seed, robots, duration, summary, history, quiet } => {
             let s = Scenario::load(&scenario).map_err(|e| e.to_string())?;
-            let s =
-                runner::apply_overrides(s, seed, robots, duration).map_err(|e| e.to_string())?;
+            let s = runner::apply_overrides(s, seed, robots, duration).map_err(|e| e.to_string())?;
             let rrd = match (rrd, &connect, spawn) {
                 (Some(p), _, _) => Some(p),
                 (None, None, false) => Some(PathBuf::from(format!("{}.rrd", s.name))),
@@ -116,11 +104,7 @@ fn dispatch(cmd: Command) -> Result<(), String> {
                     .map_err(|e| format!("cannot install the Ctrl-C handler: {e}"))?;
             }
             let opts = RunOptions {
-                sinks: Sinks {
-                    rrd: rrd.clone(),
-                    connect,
-                    spawn,
-                },
+                sinks: Sinks { rrd: rrd.clone(), connect, spawn },
                 progress: !quiet && std::io::stderr().is_terminal(),
                 keep_history: history.is_some(),
                 stop: Some(stop),
@@ -151,22 +135,12 @@ fn dispatch(cmd: Command) -> Result<(), String> {
             }
             Ok(())
         }
-        Command::Fit {
-            samples,
-            fourier,
-            poly,
-            at,
-            points,
-            out,
-        } => fit(&samples, fourier, poly, at, points, out.as_deref()),
+        Command::Fit { samples, fourier, poly, at, points, out } => {
+            fit(&samples, fourier, poly, at, points, out.as_deref())
+        }
         Command::Inspect { rrd } => {
             let c = read_rrd(&rrd)?;
-            println!(
-                "{}: {} messages, {} chunks",
-                rrd.display(),
-                c.messages,
-                c.chunks
-            );
+            println!("{}: {} messages, {} chunks", rrd.display(), c.messages, c.chunks);
             for e in &c.entities {
                 println!("  {e}");
             }
@@ -182,17 +156,10 @@ fn resolved(s: &Scenario) -> String {
     if let Ok(b) = boat {
         text.push_str(&format!(
             "# boat as resolved: {}\n",
-            toml::to_string(&b)
-                .unwrap_or_default()
-                .lines()
-                .collect::<Vec<_>>()
-                .join(", ")
+            toml::to_string(&b).unwrap_or_default().lines().collect::<Vec<_>>().join(", ")
         ));
     }
-    text.push_str(&format!(
-        "# boundary velocity (ż): {:?}\n",
-        s.boundary_velocity()
-    ));
+    text.push_str(&format!("# boundary velocity (ż): {:?}\n", s.boundary_velocity()));
     text.lines().map(|l| format!("    {l}\n")).collect()
 }
 
@@ -205,16 +172,12 @@ fn fit(
     out: Option<&Path>,
 ) -> Result<(), String> {
     if fourier > 64 {
-        return Err(InputError::arg(
-            "--fourier",
-            format!("must be between 0 and 64 (got {fourier})"),
-        )
-        .to_string());
+        return Err(
+            InputError::arg("--fourier", format!("must be between 0 and 64 (got {fourier})")).to_string()
+        );
     }
     if poly > 6 {
-        return Err(
-            InputError::arg("--poly", format!("must be between 0 and 6 (got {poly})")).to_string(),
-        );
+        return Err(InputError::arg("--poly", format!("must be between 0 and 6 (got {poly})")).to_string());
     }
     if points == 0 {
         return Err(InputError::arg("--points", "must be at least 1").to_string());
@@ -223,21 +186,11 @@ fn fit(
         return Err(InputError::arg("--at", "must be a finite time").to_string());
     }
     let data = samples_csv::read_samples(samples).map_err(|e| e.to_string())?;
-    let basis = Basis::new(
-        fourier,
-        poly,
-        TimeScaling::covering(data.iter().map(|s| s.t)),
-    );
+    let basis = Basis::new(fourier, poly, TimeScaling::covering(data.iter().map(|s| s.t)));
     let fit = batch::fit(&basis, &data, None).map_err(|e| format!("{}: {e}", samples.display()))?;
     let mut text = String::from("s,x,y,sigma\n");
     for (j, (p, sigma)) in fit.curve_with_sigma(at, points).into_iter().enumerate() {
-        text.push_str(&format!(
-            "{},{},{},{}\n",
-            j as f64 / points as f64,
-            p.x,
-            p.y,
-            sigma
-        ));
+        text.push_str(&format!("{},{},{},{}\n", j as f64 / points as f64, p.x, p.y, sigma));
     }
     match out {
         Some(p) => std::fs::write(p, text).map_err(|e| format!("{}: {e}", p.display())),

@@ -197,6 +197,8 @@ pub struct BoatConfig {
     pub damping_quadratic: Option<[f64; 3]>,
     /// Bang-bang turn rate, rad/s.
     pub turn_rate: Option<f64>,
+    /// Largest heading change inside the region after a crossing, rad.
+    pub max_turn: Option<f64>,
     /// Speed-loop proportional gain, N per m/s.
     pub speed_gain: Option<f64>,
     /// Yaw-rate-loop proportional gain, N m per rad/s.
@@ -387,10 +389,7 @@ fn default_trail() -> f64 {
 
 impl Default for RecordingConfig {
     fn default() -> Self {
-        Self {
-            rate: default_record_rate(),
-            trail: default_trail(),
-        }
+        Self { rate: default_record_rate(), trail: default_trail() }
     }
 }
 
@@ -403,8 +402,7 @@ impl Scenario {
 
     /// Parse and validate scenario text; `path` names it in errors and anchors relative paths.
     pub fn from_toml(text: &str, path: &Path) -> InputResult<Self> {
-        let mut scenario: Scenario =
-            toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
+        let mut scenario: Scenario = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
         scenario.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         scenario.source = path.to_path_buf();
         scenario.validate().map_err(|e| e.with_file(path))?;
@@ -417,30 +415,21 @@ impl Scenario {
 
     /// How ż is obtained, after the mode-dependent default.
     pub fn boundary_velocity(&self) -> BoundaryVelocity {
-        self.sensing
-            .boundary_velocity
-            .unwrap_or(match self.fleet.mode {
-                Mode::Kinematic => BoundaryVelocity::Measured,
-                Mode::Physics => BoundaryVelocity::Perpendicular,
-            })
+        self.sensing.boundary_velocity.unwrap_or(match self.fleet.mode {
+            Mode::Kinematic => BoundaryVelocity::Measured,
+            Mode::Physics => BoundaryVelocity::Perpendicular,
+        })
     }
 
     /// Resolve a path written in the scenario relative to the scenario's directory.
     pub fn resolve(&self, p: &Path) -> PathBuf {
-        if p.is_absolute() {
-            p.to_path_buf()
-        } else {
-            self.base_dir.join(p)
-        }
+        if p.is_absolute() { p.to_path_buf() } else { self.base_dir.join(p) }
     }
 
     /// Range checks on every numeric field.
     pub fn validate(&self) -> InputResult<()> {
         if self.name.trim().is_empty()
-            || !self
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+            || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
         {
             return Err(InputError::new(
                 None,
@@ -453,19 +442,14 @@ impl Scenario {
         }
         check_range("duration", self.duration, 1e-3, 1e7)?;
         check_range("dt", self.dt, 1e-4, 1.0)?;
-        check_range("sample_period", self.sample_period, self.dt, 600.0).map_err(|e| {
-            InputError {
-                message: format!("{} (and at least dt)", e.message),
-                ..e
-            }
-        })?;
+        check_range("sample_period", self.sample_period, self.dt, 600.0)
+            .map_err(|e| InputError { message: format!("{} (and at least dt)", e.message), ..e })?;
         self.validate_boundary().map_err(|e| e.within("boundary"))?;
         self.validate_fleet().map_err(|e| e.within("fleet"))?;
         crate::boats::hull::BoatParams::from_config(&self.boat, self.fleet.mode)
             .map_err(|e| e.within("boat"))?;
         self.validate_sensing().map_err(|e| e.within("sensing"))?;
-        self.validate_estimator()
-            .map_err(|e| e.within("estimator"))?;
+        self.validate_estimator().map_err(|e| e.within("estimator"))?;
         self.validate_faults().map_err(|e| e.within("faults"))?;
         check_range("recording.rate", self.recording.rate, 1e-3, 1.0 / self.dt)?;
         check_range("recording.trail", self.recording.trail, 0.0, 1e6)?;
@@ -474,30 +458,15 @@ impl Scenario {
 
     fn validate_boundary(&self) -> InputResult<()> {
         match &self.boundary {
-            BoundaryConfig::AnalyticPaper {
-                scale,
-                offset,
-                time_scale,
-                current,
-            } => {
+            BoundaryConfig::AnalyticPaper { scale, offset, time_scale, current } => {
                 check_positive("scale", *scale)?;
                 check_finite2("offset", offset)?;
                 check_positive("time_scale", *time_scale)?;
                 check_finite2("current", current)?;
             }
-            BoundaryConfig::Recorded {
-                file,
-                scale,
-                offset,
-                time_scale,
-                start,
-                current,
-            } => {
+            BoundaryConfig::Recorded { file, scale, offset, time_scale, start, current } => {
                 if file.as_os_str().is_empty() {
-                    return Err(InputError::arg(
-                        "file",
-                        "must name a CSV file of contour frames",
-                    ));
+                    return Err(InputError::arg("file", "must name a CSV file of contour frames"));
                 }
                 check_positive("scale", *scale)?;
                 check_finite2("offset", offset)?;
@@ -597,10 +566,7 @@ impl Scenario {
         check_count("poly", e.poly, 0, 6)?;
         check_count("window", e.window, 1, 100_000)?;
         if !(e.forgetting > 0.0 && e.forgetting <= 1.0) {
-            return Err(InputError::arg(
-                "forgetting",
-                format!("must be in (0, 1] (got {})", e.forgetting),
-            ));
+            return Err(InputError::arg("forgetting", format!("must be in (0, 1] (got {})", e.forgetting)));
         }
         check_range("forecast", e.forecast, 0.0, 1e6)?;
         check_count("points", e.points, 8, 100_000)?;
@@ -622,10 +588,7 @@ impl Scenario {
             check_range("dropout.at", d.at, 0.0, 1e9)?;
         }
         if f.dropout.len() as i64 >= n {
-            return Err(InputError::arg(
-                "dropout",
-                "at least one robot must stay in the ring",
-            ));
+            return Err(InputError::arg("dropout", "at least one robot must stay in the ring"));
         }
         for g in &f.gps_outage {
             robot_ok("gps_outage.robot", g.robot)?;
@@ -652,10 +615,7 @@ fn check_finite2(field: &str, v: &[f64; 2]) -> InputResult<()> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
-        Err(InputError::arg(
-            field,
-            format!("must be two finite numbers [x, y] (got {v:?})"),
-        ))
+        Err(InputError::arg(field, format!("must be two finite numbers [x, y] (got {v:?})")))
     }
 }
 
@@ -688,11 +648,7 @@ fn key_at(text: &str, offset: usize) -> Option<String> {
         .find(|l| l.starts_with('['))
         .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
     if line.starts_with('[') {
-        return Some(
-            line.trim_matches(|c| c == '[' || c == ']')
-                .trim()
-                .to_string(),
-        );
+        return Some(line.trim_matches(|c| c == '[' || c == ']').trim().to_string());
     }
     let key = line.split('=').next()?.trim().trim_matches('"');
     if key.is_empty() {
@@ -733,9 +689,7 @@ gain = 0.1
     #[test]
     fn unknown_key_names_key_and_file() {
         let text = MINIMAL.replace("gain = 0.1", "gain = 0.1\nrobts = 4");
-        let e = Scenario::from_toml(&text, Path::new("m.toml"))
-            .unwrap_err()
-            .to_string();
+        let e = Scenario::from_toml(&text, Path::new("m.toml")).unwrap_err().to_string();
         assert!(e.starts_with("m.toml: fleet.robts"), "{e}");
         assert!(e.contains("unknown field `robts`"), "{e}");
     }
@@ -743,21 +697,14 @@ gain = 0.1
     #[test]
     fn wrong_type_names_key() {
         let text = MINIMAL.replace("robots = 3", "robots = \"three\"");
-        let e = Scenario::from_toml(&text, Path::new("m.toml"))
-            .unwrap_err()
-            .to_string();
+        let e = Scenario::from_toml(&text, Path::new("m.toml")).unwrap_err().to_string();
         assert!(e.contains("fleet.robots"), "{e}");
     }
 
     #[test]
     fn negative_robots_is_out_of_range() {
         let text = MINIMAL.replace("robots = 3", "robots = -2");
-        let e = Scenario::from_toml(&text, Path::new("m.toml"))
-            .unwrap_err()
-            .to_string();
-        assert_eq!(
-            e,
-            "m.toml: fleet.robots: must be an integer between 1 and 1000 (got -2)"
-        );
+        let e = Scenario::from_toml(&text, Path::new("m.toml")).unwrap_err().to_string();
+        assert_eq!(e, "m.toml: fleet.robots: must be an integer between 1 and 1000 (got -2)");
     }
 }

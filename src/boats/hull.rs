@@ -40,6 +40,8 @@ pub struct BoatParams {
     pub damping_quadratic: [f64; 3],
     /// Bang-bang turn rate, rad/s.
     pub turn_rate: f64,
+    /// Largest heading change inside the region after a crossing, rad.
+    pub max_turn: f64,
     /// Speed loop gain, N per m/s.
     pub speed_gain: f64,
     /// Yaw-rate loop gain, N m per rad/s.
@@ -70,6 +72,7 @@ impl BoatParams {
             damping_linear: [16.45, 15.80, 6.0],
             damping_quadratic: [2.94, 2.76, 5.0],
             turn_rate: 0.35,
+            max_turn: 2.5,
             speed_gain: 60.0,
             yaw_gain: 25.0,
         }
@@ -95,6 +98,7 @@ impl BoatParams {
             damping_linear: [1.2, 4.0, 0.02],
             damping_quadratic: [1.0, 3.0, 0.01],
             turn_rate: 1.2,
+            max_turn: 2.5,
             speed_gain: 3.0,
             yaw_gain: 0.05,
         }
@@ -129,6 +133,7 @@ impl BoatParams {
             damping_linear,
             damping_quadratic,
             turn_rate,
+            max_turn,
             speed_gain,
             yaw_gain
         );
@@ -152,18 +157,8 @@ impl BoatParams {
         check_range("thrust_reverse", self.thrust_reverse, 0.0, 1e6)?;
         check_positive("thruster_tau", self.thruster_tau)?;
         for i in 0..3 {
-            check_range(
-                &format!("damping_linear[{i}]"),
-                self.damping_linear[i],
-                0.0,
-                1e6,
-            )?;
-            check_range(
-                &format!("damping_quadratic[{i}]"),
-                self.damping_quadratic[i],
-                0.0,
-                1e6,
-            )?;
+            check_range(&format!("damping_linear[{i}]"), self.damping_linear[i], 0.0, 1e6)?;
+            check_range(&format!("damping_quadratic[{i}]"), self.damping_quadratic[i], 0.0, 1e6)?;
         }
         if self.damping_linear[0] + self.damping_quadratic[0] <= 0.0 {
             return Err(InputError::arg(
@@ -172,6 +167,7 @@ impl BoatParams {
             ));
         }
         check_positive("turn_rate", self.turn_rate)?;
+        check_range("max_turn", self.max_turn, 0.05, std::f64::consts::PI)?;
         check_positive("speed_gain", self.speed_gain)?;
         check_positive("yaw_gain", self.yaw_gain)?;
         Ok(())
@@ -192,17 +188,12 @@ impl BoatParams {
         let a = self.damping_quadratic[0];
         let b = self.damping_linear[0];
         let c = -2.0 * self.thrust_forward;
-        if a <= 0.0 {
-            -c / b
-        } else {
-            (-b + (b * b - 4.0 * a * c).sqrt()) / (2.0 * a)
-        }
+        if a <= 0.0 { -c / b } else { (-b + (b * b - 4.0 * a * c).sqrt()) / (2.0 * a) }
     }
 
     /// Damping force/moment (surge, sway, yaw) for body-frame relative velocities.
     pub fn damping(&self, u: f64, v: f64, r: f64) -> [f64; 3] {
-        let d =
-            |i: usize, x: f64| -(self.damping_linear[i] + self.damping_quadratic[i] * x.abs()) * x;
+        let d = |i: usize, x: f64| -(self.damping_linear[i] + self.damping_quadratic[i] * x.abs()) * x;
         [d(0, u), d(1, v), d(2, r)]
     }
 }
@@ -222,13 +213,8 @@ mod tests {
 
     #[test]
     fn unknown_preset_is_rejected() {
-        let cfg = BoatConfig {
-            preset: Some("yacht".into()),
-            ..Default::default()
-        };
-        let e = BoatParams::from_config(&cfg, Mode::Physics)
-            .unwrap_err()
-            .to_string();
+        let cfg = BoatConfig { preset: Some("yacht".into()), ..Default::default() };
+        let e = BoatParams::from_config(&cfg, Mode::Physics).unwrap_err().to_string();
         assert!(e.contains("unknown boat preset `yacht`"), "{e}");
     }
 }

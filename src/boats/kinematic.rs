@@ -22,13 +22,7 @@ pub struct KinematicRobot {
 impl KinematicRobot {
     /// A robot at `position`, snapped onto `poly`.
     pub fn new(position: DVec2, poly: &[DVec2]) -> Self {
-        let mut r = Self {
-            position,
-            segment: 0,
-            vertex_count: 0,
-            velocity: DVec2::ZERO,
-            heading: 0.0,
-        };
+        let mut r = Self { position, segment: 0, vertex_count: 0, velocity: DVec2::ZERO, heading: 0.0 };
         let (seg, p) = r.project(poly);
         r.segment = seg;
         r.position = p;
@@ -41,9 +35,7 @@ impl KinematicRobot {
 
     fn project(&self, poly: &[DVec2]) -> (usize, DVec2) {
         let n = poly.len();
-        let candidates: Box<dyn Iterator<Item = usize>> = if n == self.vertex_count
-            && n > 2 * LOCAL_SEARCH
-        {
+        let candidates: Box<dyn Iterator<Item = usize>> = if n == self.vertex_count && n > 2 * LOCAL_SEARCH {
             Box::new((0..2 * LOCAL_SEARCH).map(move |k| (self.segment + n - LOCAL_SEARCH + k) % n))
         } else {
             Box::new(0..n)
@@ -82,22 +74,13 @@ impl KinematicRobot {
         self.position = p;
         self.segment = seg;
         self.vertex_count = n;
-        self.velocity = if dt > 0.0 {
-            (p - start) / dt
-        } else {
-            DVec2::ZERO
-        };
+        self.velocity = if dt > 0.0 { (p - start) / dt } else { DVec2::ZERO };
         let e = poly[(seg + 1) % n] - poly[seg];
         self.heading = e.y.atan2(e.x);
     }
 
     pub fn state(&self) -> BoatState {
-        BoatState {
-            position: self.position,
-            heading: self.heading,
-            velocity: self.velocity,
-            yaw_rate: 0.0,
-        }
+        BoatState { position: self.position, heading: self.heading, velocity: self.velocity, yaw_rate: 0.0 }
     }
 }
 

@@ -43,11 +43,8 @@ impl BoatWorld {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::ZERO;
         world.integration_parameters.dt = dt as f32;
-        let mass = MassProperties::new(
-            Vector::ZERO,
-            params.rigid_mass() as f32,
-            params.rigid_yaw_inertia() as f32,
-        );
+        let mass =
+            MassProperties::new(Vector::ZERO, params.rigid_mass() as f32, params.rigid_yaw_inertia() as f32);
         let boats = poses
             .iter()
             .map(|&(p, heading)| {
@@ -57,12 +54,11 @@ impl BoatWorld {
                     .additional_mass_properties(mass)
                     .can_sleep(false)
                     .build();
-                let hull =
-                    ColliderBuilder::cuboid(0.5 * params.length as f32, 0.5 * params.width as f32)
-                        .density(0.0)
-                        .friction(0.1)
-                        .restitution(0.2)
-                        .build();
+                let hull = ColliderBuilder::cuboid(0.5 * params.length as f32, 0.5 * params.width as f32)
+                    .density(0.0)
+                    .friction(0.1)
+                    .restitution(0.2)
+                    .build();
                 let (body, _) = world.insert(body, hull);
                 Boat {
                     body,
@@ -74,12 +70,7 @@ impl BoatWorld {
                 }
             })
             .collect();
-        Self {
-            world,
-            params,
-            boats,
-            dt,
-        }
+        Self { world, params, boats, dt }
     }
 
     pub fn params(&self) -> &BoatParams {
@@ -134,16 +125,8 @@ impl BoatWorld {
         let clamp = |x: f64| x.clamp(-p.thrust_reverse, p.thrust_forward);
         for boat in self.boats.iter_mut().filter(|b| b.active) {
             let target = Thrust {
-                port: if boat.port_stuck {
-                    0.0
-                } else {
-                    clamp(boat.command.port)
-                },
-                starboard: if boat.starboard_stuck {
-                    0.0
-                } else {
-                    clamp(boat.command.starboard)
-                },
+                port: if boat.port_stuck { 0.0 } else { clamp(boat.command.port) },
+                starboard: if boat.starboard_stuck { 0.0 } else { clamp(boat.command.starboard) },
             };
             boat.thrust.port += (target.port - boat.thrust.port) * lag;
             boat.thrust.starboard += (target.starboard - boat.thrust.starboard) * lag;
@@ -180,10 +163,7 @@ impl BoatWorld {
         let (s, c) = st.heading.sin_cos();
         let rot = |x: f64, y: f64| st.position + DVec2::new(c * x - s * y, s * x + c * y);
         let p = &self.params;
-        (
-            rot(-p.thruster_x, p.thruster_y),
-            rot(-p.thruster_x, -p.thruster_y),
-        )
+        (rot(-p.thruster_x, p.thruster_y), rot(-p.thruster_x, -p.thruster_y))
     }
 }
 
@@ -195,13 +175,7 @@ mod tests {
     fn full_thrust_reaches_drag_model_top_speed() {
         let params = BoatParams::heron();
         let mut w = BoatWorld::new(params.clone(), &[(DVec2::ZERO, 0.0)], 0.02);
-        w.set_command(
-            0,
-            Thrust {
-                port: 100.0,
-                starboard: 100.0,
-            },
-        );
+        w.set_command(0, Thrust { port: 100.0, starboard: 100.0 });
         for _ in 0..3000 {
             w.step(|_| DVec2::ZERO);
         }
@@ -228,26 +202,11 @@ mod tests {
         let params = BoatParams::heron();
         let mut w = BoatWorld::new(
             params.clone(),
-            &[
-                (DVec2::new(-3.0, 0.0), 0.0),
-                (DVec2::new(3.0, 0.0), std::f64::consts::PI),
-            ],
+            &[(DVec2::new(-3.0, 0.0), 0.0), (DVec2::new(3.0, 0.0), std::f64::consts::PI)],
             0.02,
         );
-        w.set_command(
-            0,
-            Thrust {
-                port: 40.0,
-                starboard: 40.0,
-            },
-        );
-        w.set_command(
-            1,
-            Thrust {
-                port: 40.0,
-                starboard: 40.0,
-            },
-        );
+        w.set_command(0, Thrust { port: 40.0, starboard: 40.0 });
+        w.set_command(1, Thrust { port: 40.0, starboard: 40.0 });
         let mut min_gap = f64::INFINITY;
         for _ in 0..1500 {
             w.step(|_| DVec2::ZERO);

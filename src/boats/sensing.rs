@@ -38,13 +38,7 @@ impl Sensor {
     pub fn new(cfg: SensingConfig, seed: u64, outages: Vec<(f64, f64)>) -> Self {
         let mut rng = StdRng::seed_from_u64(seed);
         let bias = DVec2::new(gauss(&mut rng), gauss(&mut rng)) * cfg.gps_bias;
-        Self {
-            cfg,
-            rng,
-            bias,
-            last_t: None,
-            outages,
-        }
+        Self { cfg, rng, bias, last_t: None, outages }
     }
 
     pub fn in_outage(&self, t: f64) -> bool {
@@ -62,19 +56,15 @@ impl Sensor {
         if self.cfg.gps_bias > 0.0 && dt > 0.0 {
             let a = (-dt / self.cfg.gps_bias_tau).exp();
             let kick = self.cfg.gps_bias * (1.0 - a * a).sqrt();
-            self.bias =
-                self.bias * a + DVec2::new(gauss(&mut self.rng), gauss(&mut self.rng)) * kick;
+            self.bias = self.bias * a + DVec2::new(gauss(&mut self.rng), gauss(&mut self.rng)) * kick;
         }
         let noise = if self.cfg.gps_noise > 0.0 {
             DVec2::new(gauss(&mut self.rng), gauss(&mut self.rng)) * self.cfg.gps_noise
         } else {
             DVec2::ZERO
         };
-        let heading_noise = if self.cfg.heading_noise > 0.0 {
-            gauss(&mut self.rng) * self.cfg.heading_noise
-        } else {
-            0.0
-        };
+        let heading_noise =
+            if self.cfg.heading_noise > 0.0 { gauss(&mut self.rng) * self.cfg.heading_noise } else { 0.0 };
         let fix = (!self.in_outage(t)).then(|| truth.position + self.bias + noise);
         Reading {
             t,
@@ -96,18 +86,11 @@ mod tests {
 
     #[test]
     fn noise_statistics_and_outage() {
-        let cfg = SensingConfig {
-            gps_noise: 0.5,
-            ..Default::default()
-        };
+        let cfg = SensingConfig { gps_noise: 0.5, ..Default::default() };
         let mut s = Sensor::new(cfg, 7, vec![(10.0, 12.0)]);
         let field = AnalyticPaperField::default();
-        let truth = BoatState {
-            position: DVec2::new(1.0, 2.0),
-            heading: 0.0,
-            velocity: DVec2::ZERO,
-            yaw_rate: 0.0,
-        };
+        let truth =
+            BoatState { position: DVec2::new(1.0, 2.0), heading: 0.0, velocity: DVec2::ZERO, yaw_rate: 0.0 };
         let mut sum = DVec2::ZERO;
         let mut sq = 0.0;
         let n = 20_000;
@@ -127,25 +110,13 @@ mod tests {
 
     #[test]
     fn same_seed_same_readings() {
-        let cfg = SensingConfig {
-            gps_noise: 0.5,
-            gps_bias: 1.0,
-            ..Default::default()
-        };
+        let cfg = SensingConfig { gps_noise: 0.5, gps_bias: 1.0, ..Default::default() };
         let field = AnalyticPaperField::default();
-        let truth = BoatState {
-            position: DVec2::ZERO,
-            heading: 0.0,
-            velocity: DVec2::ZERO,
-            yaw_rate: 0.0,
-        };
+        let truth = BoatState { position: DVec2::ZERO, heading: 0.0, velocity: DVec2::ZERO, yaw_rate: 0.0 };
         let mut a = Sensor::new(cfg.clone(), 3, vec![]);
         let mut b = Sensor::new(cfg, 3, vec![]);
         for k in 0..100 {
-            assert_eq!(
-                a.read(&truth, &field, k as f64),
-                b.read(&truth, &field, k as f64)
-            );
+            assert_eq!(a.read(&truth, &field, k as f64), b.read(&truth, &field, k as f64));
         }
     }
 }

@@ -67,10 +67,7 @@ pub fn allocate(p: &BoatParams, force: f64, moment: f64) -> Thrust {
     let f_max = 2.0 * hi - m.abs() / yt;
     let f_min = (2.0 * lo + m.abs() / yt).min(f_max);
     let f = force.clamp(f_min, f_max);
-    Thrust {
-        port: 0.5 * f - 0.5 * m / yt,
-        starboard: 0.5 * f + 0.5 * m / yt,
-    }
+    Thrust { port: 0.5 * f - 0.5 * m / yt, starboard: 0.5 * f + 0.5 * m / yt }
 }
 
 #[cfg(test)]
@@ -80,26 +77,14 @@ mod tests {
     #[test]
     fn allocation_respects_limits_and_keeps_moment() {
         let p = BoatParams::heron();
-        for &(f, m) in &[
-            (10.0, 0.0),
-            (100.0, 5.0),
-            (-50.0, -3.0),
-            (60.0, 40.0),
-            (0.0, 100.0),
-        ] {
+        for &(f, m) in &[(10.0, 0.0), (100.0, 5.0), (-50.0, -3.0), (60.0, 40.0), (0.0, 100.0)] {
             let t = allocate(&p, f, m);
             for x in [t.port, t.starboard] {
-                assert!(
-                    x <= p.thrust_forward + 1e-9 && x >= -p.thrust_reverse - 1e-9,
-                    "{f} {m} {t:?}"
-                );
+                assert!(x <= p.thrust_forward + 1e-9 && x >= -p.thrust_reverse - 1e-9, "{f} {m} {t:?}");
             }
             let m_out = p.thruster_y * (t.starboard - t.port);
             let m_max = p.thruster_y * (p.thrust_forward + p.thrust_reverse);
-            assert!(
-                (m_out - m.clamp(-m_max, m_max)).abs() < 1e-9,
-                "{f} {m} {t:?}"
-            );
+            assert!((m_out - m.clamp(-m_max, m_max)).abs() < 1e-9, "{f} {m} {t:?}");
         }
         let t = allocate(&p, 10.0, 0.0);
         assert!((t.port - 5.0).abs() < 1e-12 && (t.starboard - 5.0).abs() < 1e-12);

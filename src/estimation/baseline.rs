@@ -29,25 +29,9 @@ mod tests {
 
     #[test]
     fn keeps_newest_per_bin_in_s_order() {
-        let mk = |t: f64, s: f64, x: f64| Sample {
-            t,
-            s,
-            p: DVec2::new(x, 0.0),
-        };
-        let samples = [
-            mk(0.0, 0.5, 1.0),
-            mk(1.0, 1.5, 2.0),
-            mk(2.0, 0.25, 3.0),
-            mk(0.5, 2.75, 4.0),
-        ];
+        let mk = |t: f64, s: f64, x: f64| Sample { t, s, p: DVec2::new(x, 0.0) };
+        let samples = [mk(0.0, 0.5, 1.0), mk(1.0, 1.5, 2.0), mk(2.0, 0.25, 3.0), mk(0.5, 2.75, 4.0)];
         let poly = last_lap_polygon(&samples);
-        assert_eq!(
-            poly,
-            vec![
-                DVec2::new(3.0, 0.0),
-                DVec2::new(2.0, 0.0),
-                DVec2::new(4.0, 0.0)
-            ]
-        );
+        assert_eq!(poly, vec![DVec2::new(3.0, 0.0), DVec2::new(2.0, 0.0), DVec2::new(4.0, 0.0)]);
     }
 }

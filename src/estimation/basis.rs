@@ -17,10 +17,7 @@ pub struct TimeScaling {
 }
 
 impl TimeScaling {
-    pub const IDENTITY: Self = Self {
-        t_ref: 0.0,
-        t_scale: 1.0,
-    };
+    pub const IDENTITY: Self = Self { t_ref: 0.0, t_scale: 1.0 };
 
     /// Centre and scale covering the given times.
     pub fn covering(times: impl IntoIterator<Item = f64>) -> Self {
@@ -33,10 +30,7 @@ impl TimeScaling {
             return Self::IDENTITY;
         }
         let half = 0.5 * (hi - lo);
-        Self {
-            t_ref: 0.5 * (lo + hi),
-            t_scale: if half > 0.0 { half } else { 1.0 },
-        }
+        Self { t_ref: 0.5 * (lo + hi), t_scale: if half > 0.0 { half } else { 1.0 } }
     }
 
     pub fn tau(&self, t: f64) -> f64 {
@@ -55,11 +49,7 @@ pub struct Basis {
 
 impl Basis {
     pub fn new(fourier: usize, poly: usize, time: TimeScaling) -> Self {
-        Self {
-            fourier,
-            poly,
-            time,
-        }
+        Self { fourier, poly, time }
     }
 
     /// Length of g(s): 2M + 1.
@@ -136,10 +126,7 @@ mod tests {
             .chain((1..=3).map(|k| (TAU * k as f64 * s).cos()))
             .collect();
         let f = [1.0, t, t * t];
-        let want: Vec<f64> = f
-            .iter()
-            .flat_map(|fa| g.iter().map(move |gb| fa * gb))
-            .collect();
+        let want: Vec<f64> = f.iter().flat_map(|fa| g.iter().map(move |gb| fa * gb)).collect();
         let got = b.eval_vec(t, s);
         assert_eq!(got.len(), 21);
         for (a, b) in got.iter().zip(&want) {
@@ -149,14 +136,7 @@ mod tests {
 
     #[test]
     fn periodic_in_s() {
-        let b = Basis::new(
-            10,
-            1,
-            TimeScaling {
-                t_ref: 100.0,
-                t_scale: 50.0,
-            },
-        );
+        let b = Basis::new(10, 1, TimeScaling { t_ref: 100.0, t_scale: 50.0 });
         let h1 = b.eval_vec(120.0, 0.3);
         let h2 = b.eval_vec(120.0, 3.3);
         for (x, y) in h1.iter().zip(&h2) {

@@ -14,11 +14,7 @@ use super::{FitError, Sample};
 const RANK_TOLERANCE: f64 = 1e-11;
 
 /// Fit C̃ to `samples` with optional per-sample weights.
-pub fn fit(
-    basis: &Basis,
-    samples: &[Sample],
-    weights: Option<&[f64]>,
-) -> Result<CurveFit, FitError> {
+pub fn fit(basis: &Basis, samples: &[Sample], weights: Option<&[f64]>) -> Result<CurveFit, FitError> {
     let d = basis.dim();
     let k = samples.len();
     if k < d {
@@ -47,11 +43,5 @@ pub fn fit(
     let rss = resid.norm_squared();
     let dof = (2 * k).saturating_sub(2 * d).max(1);
     let factor = Cholesky::new(x.transpose() * &x);
-    Ok(CurveFit::new(
-        *basis,
-        c,
-        factor,
-        (rss / dof as f64).sqrt(),
-        k,
-    ))
+    Ok(CurveFit::new(*basis, c, factor, (rss / dof as f64).sqrt(), k))
 }

@@ -26,13 +26,7 @@ impl CurveFit {
         sigma: f64,
         count: usize,
     ) -> Self {
-        Self {
-            basis,
-            c,
-            factor,
-            sigma,
-            count,
-        }
+        Self { basis, c, factor, sigma, count }
     }
 
     pub fn basis(&self) -> &Basis {
@@ -108,9 +102,6 @@ impl CurveFit {
     /// K points with their predictive σ.
     pub fn curve_with_sigma(&self, t: f64, k: usize) -> Vec<(DVec2, f64)> {
         let pts = self.curve(t, k);
-        pts.into_iter()
-            .enumerate()
-            .map(|(j, p)| (p, self.predictive_sigma(t, j as f64 / k as f64)))
-            .collect()
+        pts.into_iter().enumerate().map(|(j, p)| (p, self.predictive_sigma(t, j as f64 / k as f64))).collect()
     }
 }

@@ -26,31 +26,11 @@ pub struct FleetEstimator {
 
 impl FleetEstimator {
     /// `span` is the expected time one window covers (k × sample period).
-    pub fn new(
-        robots: usize,
-        fourier: usize,
-        poly: usize,
-        window: usize,
-        lambda: f64,
-        span: f64,
-    ) -> Self {
+    pub fn new(robots: usize, fourier: usize, poly: usize, window: usize, lambda: f64, span: f64) -> Self {
         let span = span.max(1e-3);
-        let basis = Basis::new(
-            fourier,
-            poly,
-            TimeScaling {
-                t_ref: 0.0,
-                t_scale: span,
-            },
-        );
-        let windows = (0..robots)
-            .map(|_| RobotWindow::new(window, lambda, basis))
-            .collect();
-        Self {
-            windows,
-            basis,
-            span,
-        }
+        let basis = Basis::new(fourier, poly, TimeScaling { t_ref: 0.0, t_scale: span });
+        let windows = (0..robots).map(|_| RobotWindow::new(window, lambda, basis)).collect();
+        Self { windows, basis, span }
     }
 
     pub fn basis(&self) -> &Basis {
@@ -85,20 +65,13 @@ impl FleetEstimator {
         ring: &mut RingNetwork,
     ) -> Result<CurveFit, FitError> {
         self.follow_clock(t);
-        let sum = fuse(
-            requester,
-            ring,
-            |r| self.windows[r].information(),
-            self.basis.dim(),
-        );
+        let sum = fuse(requester, ring, |r| self.windows[r].information(), self.basis.dim());
         sum.solve(&self.basis)
     }
 
     /// Samples of the robots still in the ring.
     pub fn samples<'a>(&'a self, ring: &'a RingNetwork) -> impl Iterator<Item = &'a Sample> + 'a {
-        ring.members()
-            .iter()
-            .flat_map(move |&r| self.windows[r].samples())
+        ring.members().iter().flat_map(move |&r| self.windows[r].samples())
     }
 }
 

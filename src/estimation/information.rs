@@ -28,12 +28,7 @@ pub struct Information {
 
 impl Information {
     pub fn zeros(dim: usize) -> Self {
-        Self {
-            p: DMatrix::zeros(dim, dim),
-            q: DMatrix::zeros(dim, 2),
-            yy: 0.0,
-            count: 0,
-        }
+        Self { p: DMatrix::zeros(dim, dim), q: DMatrix::zeros(dim, 2), yy: 0.0, count: 0 }
     }
 
     pub fn dim(&self) -> usize {
@@ -99,10 +94,7 @@ impl Information {
     pub fn factor(&self) -> Result<(Cholesky<f64, Dyn>, f64), FitError> {
         let d = self.dim();
         if self.count < d {
-            return Err(FitError::TooFewSamples {
-                got: self.count,
-                need: d,
-            });
+            return Err(FitError::TooFewSamples { got: self.count, need: d });
         }
         if let Some(ch) = Cholesky::new(self.p.clone()) {
             if well_conditioned(&ch) {
@@ -117,9 +109,7 @@ impl Information {
         for i in 0..d {
             p[(i, i)] += ridge;
         }
-        Cholesky::new(p)
-            .map(|ch| (ch, ridge))
-            .ok_or(FitError::RankDeficient)
+        Cholesky::new(p).map(|ch| (ch, ridge)).ok_or(FitError::RankDeficient)
     }
 
     /// C̃ = P⁻¹ q (eq. 17), with σ from the residuals.

@@ -39,8 +39,6 @@ pub struct Sample {
 pub enum FitError {
     #[error("too few samples for the model: {got} samples, need at least {need} (D = (N+1)(2M+1))")]
     TooFewSamples { got: usize, need: usize },
-    #[error(
-        "the design matrix is rank-deficient (samples do not cover enough distinct s and t values)"
-    )]
+    #[error("the design matrix is rank-deficient (samples do not cover enough distinct s and t values)")]
     RankDeficient,
 }

@@ -71,24 +71,16 @@ impl Rls {
             }
             return;
         }
-        sherman_morrison_step(
-            &mut self.p_inv,
-            &mut self.c,
-            &self.h,
-            &mut self.ph,
-            s.p,
-            self.lambda,
-        );
+        sherman_morrison_step(&mut self.p_inv, &mut self.c, &self.h, &mut self.ph, s.p, self.lambda);
     }
 
     /// C̃, or why it is not yet defined.
     pub fn coefficients(&self) -> Result<&DMatrix<f64>, FitError> {
         match &self.warmup {
             None => Ok(&self.c),
-            Some(info) if info.count < self.basis.dim() => Err(FitError::TooFewSamples {
-                got: info.count,
-                need: self.basis.dim(),
-            }),
+            Some(info) if info.count < self.basis.dim() => {
+                Err(FitError::TooFewSamples { got: info.count, need: self.basis.dim() })
+            }
             Some(_) => Err(FitError::RankDeficient),
         }
     }

@@ -15,10 +15,7 @@ pub fn read_samples(path: &Path) -> InputResult<Vec<Sample>> {
 }
 
 pub fn parse_samples(reader: impl std::io::Read, path: &Path) -> InputResult<Vec<Sample>> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .flexible(true)
-        .from_reader(reader);
+    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).flexible(true).from_reader(reader);
     let headers = rdr
         .headers()
         .map_err(|e| InputError::in_file(path, "line 1", format!("cannot read the header: {e}")))?
@@ -41,26 +38,18 @@ pub fn parse_samples(reader: impl std::io::Read, path: &Path) -> InputResult<Vec
         return Err(InputError::in_file(
             path,
             "line 1",
-            format!(
-                "missing column `{}`; the header needs t, s, x, y",
-                REQUIRED[k]
-            ),
+            format!("missing column `{}`; the header needs t, s, x, y", REQUIRED[k]),
         ));
     }
     let mut out = Vec::new();
     for (row, record) in rdr.records().enumerate() {
         let line = row + 2;
-        let record =
-            record.map_err(|e| InputError::in_file(path, format!("line {line}"), e.to_string()))?;
+        let record = record.map_err(|e| InputError::in_file(path, format!("line {line}"), e.to_string()))?;
         if record.len() != headers.len() {
             return Err(InputError::in_file(
                 path,
                 format!("line {line}"),
-                format!(
-                    "expected {} columns like the header (got {})",
-                    headers.len(),
-                    record.len()
-                ),
+                format!("expected {} columns like the header (got {})", headers.len(), record.len()),
             ));
         }
         let mut v = [0.0; 4];
@@ -82,11 +71,7 @@ pub fn parse_samples(reader: impl std::io::Read, path: &Path) -> InputResult<Vec
             }
             v[k] = x;
         }
-        out.push(Sample {
-            t: v[0],
-            s: v[1],
-            p: DVec2::new(v[2], v[3]),
-        });
+        out.push(Sample { t: v[0], s: v[1], p: DVec2::new(v[2], v[3]) });
     }
     Ok(out)
 }
@@ -99,32 +84,15 @@ mod tests {
     fn reads_any_column_order_and_ignores_robot() {
         let csv = "robot,x,y,t,s\n0,1.5,2,10,0.25\n1,3,4,11,1.75\n";
         let s = parse_samples(csv.as_bytes(), Path::new("a.csv")).unwrap();
-        assert_eq!(
-            s[1],
-            Sample {
-                t: 11.0,
-                s: 1.75,
-                p: DVec2::new(3.0, 4.0)
-            }
-        );
+        assert_eq!(s[1], Sample { t: 11.0, s: 1.75, p: DVec2::new(3.0, 4.0) });
     }
 
     #[test]
     fn bad_rows_name_their_line() {
-        let e = parse_samples(
-            "t,s,x,y\n0,0,1,1\n1,0.1,abc,2\n".as_bytes(),
-            Path::new("a.csv"),
-        )
-        .unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "a.csv: line 3, column x: `abc` is not a number"
-        );
+        let e = parse_samples("t,s,x,y\n0,0,1,1\n1,0.1,abc,2\n".as_bytes(), Path::new("a.csv")).unwrap_err();
+        assert_eq!(e.to_string(), "a.csv: line 3, column x: `abc` is not a number");
         let e = parse_samples("t,s,x,y\n1,0.1,nan,2\n".as_bytes(), Path::new("a.csv")).unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "a.csv: line 2, column x: must be a finite number (got nan)"
-        );
+        assert_eq!(e.to_string(), "a.csv: line 2, column x: must be a finite number (got nan)");
         let e = parse_samples("t,s,x\n".as_bytes(), Path::new("a.csv")).unwrap_err();
         assert!(e.to_string().contains("missing column `y`"));
         let e = parse_samples("t,s,x,y\n1,2,3\n".as_bytes(), Path::new("a.csv")).unwrap_err();

@@ -34,14 +34,12 @@ impl RobotWindow {
 
     pub fn push(&mut self, s: Sample) {
         self.info.scale(self.lambda);
-        self.info
-            .add_sample(&self.basis, &s, 1.0, &mut self.scratch);
+        self.info.add_sample(&self.basis, &s, 1.0, &mut self.scratch);
         self.samples.push_back(s);
         if self.samples.len() > self.capacity {
             let old = self.samples.pop_front().expect("window is not empty");
             let w = self.lambda.powi(self.capacity as i32);
-            self.info
-                .remove_sample(&self.basis, &old, w, &mut self.scratch);
+            self.info.remove_sample(&self.basis, &old, w, &mut self.scratch);
         }
     }
 
@@ -83,8 +81,6 @@ impl RobotWindow {
     /// Weight of each sample, oldest first (λ^age).
     pub fn weights(&self) -> Vec<f64> {
         let n = self.samples.len();
-        (0..n)
-            .map(|i| self.lambda.powi((n - 1 - i) as i32))
-            .collect()
+        (0..n).map(|i| self.lambda.powi((n - 1 - i) as i32)).collect()
     }
 }

@@ -33,21 +33,10 @@ pub struct AdvectedField {
 }
 
 impl AdvectedField {
-    pub fn new(
-        initial: Vec<DVec2>,
-        flow: CellularFlow,
-        max_segment: f64,
-        current_factor: f64,
-    ) -> Self {
+    pub fn new(initial: Vec<DVec2>, flow: CellularFlow, max_segment: f64, current_factor: f64) -> Self {
         let contour = Contour::new(initial);
-        let mut field = Self {
-            flow,
-            max_segment,
-            current_factor,
-            t: 0.0,
-            points: contour.vertices().to_vec(),
-            contour,
-        };
+        let mut field =
+            Self { flow, max_segment, current_factor, t: 0.0, points: contour.vertices().to_vec(), contour };
         field.refine();
         field.contour = Contour::new(field.points.clone());
         field

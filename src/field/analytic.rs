@@ -24,12 +24,7 @@ pub struct AnalyticPaperField {
 
 impl Default for AnalyticPaperField {
     fn default() -> Self {
-        Self {
-            scale: 1.0,
-            offset: DVec2::ZERO,
-            time_scale: 1.0,
-            current: DVec2::ZERO,
-        }
+        Self { scale: 1.0, offset: DVec2::ZERO, time_scale: 1.0, current: DVec2::ZERO }
     }
 }
 
@@ -70,11 +65,7 @@ impl AnalyticPaperField {
 
     /// The curve parameter s of the boundary point "above" local point q (same angle on the ellipse).
     fn parameter_of(&self, q: DVec2, t: f64) -> f64 {
-        let a = if q.x >= 0.0 {
-            self.semi_axis(0.0, t)
-        } else {
-            100.0
-        };
+        let a = if q.x >= 0.0 { self.semi_axis(0.0, t) } else { 100.0 };
         (q.y / 50.0).atan2(q.x / a).rem_euclid(TAU) / TAU
     }
 }
@@ -82,18 +73,12 @@ impl AnalyticPaperField {
 impl BoundaryField for AnalyticPaperField {
     fn inside(&self, p: DVec2, t: f64) -> bool {
         let q = self.to_local(p);
-        let a = if q.x >= 0.0 {
-            self.semi_axis(0.0, t)
-        } else {
-            100.0
-        };
+        let a = if q.x >= 0.0 { self.semi_axis(0.0, t) } else { 100.0 };
         (q.x / a).powi(2) + (q.y / 50.0).powi(2) < 1.0
     }
 
     fn polygon(&self, t: f64) -> Vec<DVec2> {
-        (0..POLYGON_POINTS)
-            .map(|k| self.gamma(t, k as f64 / POLYGON_POINTS as f64))
-            .collect()
+        (0..POLYGON_POINTS).map(|k| self.gamma(t, k as f64 / POLYGON_POINTS as f64)).collect()
     }
 
     fn normal_velocity(&self, p: DVec2, t: f64) -> DVec2 {
@@ -166,10 +151,8 @@ mod tests {
         let f = AnalyticPaperField::default();
         let t = 13.0;
         let n = 200_000;
-        let q: f64 = (0..n)
-            .map(|k| f.dgamma_dt(t, (k as f64 + 0.5) / n as f64).length())
-            .sum::<f64>()
-            / n as f64;
+        let q: f64 =
+            (0..n).map(|k| f.dgamma_dt(t, (k as f64 + 0.5) / n as f64).length()).sum::<f64>() / n as f64;
         assert!((q - f.total_variation(t).unwrap()).abs() < 1e-6);
     }
 

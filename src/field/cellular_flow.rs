@@ -30,10 +30,7 @@ impl CellularFlow {
         let shift = self.modulation * l * (TAU * t / self.period).sin();
         let x = PI * (p.x - self.origin.x + shift) / l;
         let y = PI * (p.y - self.origin.y) / l;
-        DVec2::new(
-            self.strength * x.sin() * y.cos(),
-            -self.strength * x.cos() * y.sin(),
-        )
+        DVec2::new(self.strength * x.sin() * y.cos(), -self.strength * x.cos() * y.sin())
     }
 
     /// Stream function ψ, for tests of incompressibility.
@@ -71,18 +68,14 @@ mod tests {
         let h = 1e-5;
         for &(x, y, t) in &[(0.3, 0.4, 0.0), (2.0, -1.0, 5.0), (7.7, 3.1, 11.0)] {
             let p = DVec2::new(x, y);
-            let dpsi_dx = (f.stream_function(p + DVec2::X * h, t)
-                - f.stream_function(p - DVec2::X * h, t))
-                / (2.0 * h);
-            let dpsi_dy = (f.stream_function(p + DVec2::Y * h, t)
-                - f.stream_function(p - DVec2::Y * h, t))
-                / (2.0 * h);
+            let dpsi_dx =
+                (f.stream_function(p + DVec2::X * h, t) - f.stream_function(p - DVec2::X * h, t)) / (2.0 * h);
+            let dpsi_dy =
+                (f.stream_function(p + DVec2::Y * h, t) - f.stream_function(p - DVec2::Y * h, t)) / (2.0 * h);
             let v = f.velocity(p, t);
             assert!((v.x - dpsi_dy).abs() < 1e-6 && (v.y + dpsi_dx).abs() < 1e-6);
-            let div = (f.velocity(p + DVec2::X * h, t).x - f.velocity(p - DVec2::X * h, t).x)
-                / (2.0 * h)
-                + (f.velocity(p + DVec2::Y * h, t).y - f.velocity(p - DVec2::Y * h, t).y)
-                    / (2.0 * h);
+            let div = (f.velocity(p + DVec2::X * h, t).x - f.velocity(p - DVec2::X * h, t).x) / (2.0 * h)
+                + (f.velocity(p + DVec2::Y * h, t).y - f.velocity(p - DVec2::Y * h, t).y) / (2.0 * h);
             assert!(div.abs() < 1e-6);
         }
     }

@@ -16,9 +16,7 @@ pub struct Contour {
 
 impl std::fmt::Debug for Contour {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Contour")
-            .field("vertices", &self.vertices.len())
-            .finish()
+        f.debug_struct("Contour").field("vertices", &self.vertices.len()).finish()
     }
 }
 
@@ -30,10 +28,7 @@ impl Contour {
         }
         make_ccw(&mut vertices);
         let n = vertices.len() as u32;
-        let pts: Vec<PVec> = vertices
-            .iter()
-            .map(|v| PVec::new(v.x as f32, v.y as f32))
-            .collect();
+        let pts: Vec<PVec> = vertices.iter().map(|v| PVec::new(v.x as f32, v.y as f32)).collect();
         let idx: Vec<[u32; 2]> = (0..n).map(|i| [i, (i + 1) % n]).collect();
         let shape = Polyline::new(pts, Some(idx));
         Self { vertices, shape }
@@ -45,9 +40,8 @@ impl Contour {
 
     /// Signed distance (negative inside) and the closest boundary point.
     pub fn signed_distance(&self, p: DVec2) -> (f64, DVec2) {
-        let (proj, _) = self
-            .shape
-            .project_local_point_assuming_solid_interior_ccw(PVec::new(p.x as f32, p.y as f32));
+        let (proj, _) =
+            self.shape.project_local_point_assuming_solid_interior_ccw(PVec::new(p.x as f32, p.y as f32));
         let closest = DVec2::new(proj.point.x as f64, proj.point.y as f64);
         let d = p.distance(closest);
         (if proj.is_inside { -d } else { d }, closest)
@@ -75,11 +69,8 @@ impl Contour {
         let n = self.vertices.len();
         (0..n)
             .map(|i| {
-                let (c, _) = crate::geometry::closest_on_segment(
-                    p,
-                    self.vertices[i],
-                    self.vertices[(i + 1) % n],
-                );
+                let (c, _) =
+                    crate::geometry::closest_on_segment(p, self.vertices[i], self.vertices[(i + 1) % n]);
                 (i, c.distance(p))
             })
             .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a })

@@ -46,25 +46,15 @@ pub trait BoundaryField: Send {
 /// Build the field a scenario names.
 pub fn from_scenario(scenario: &Scenario) -> InputResult<Box<dyn BoundaryField>> {
     Ok(match &scenario.boundary {
-        BoundaryConfig::AnalyticPaper {
-            scale,
-            offset,
-            time_scale,
-            current,
-        } => Box::new(AnalyticPaperField {
-            scale: *scale,
-            offset: DVec2::from(*offset),
-            time_scale: *time_scale,
-            current: DVec2::from(*current),
-        }),
-        BoundaryConfig::Recorded {
-            file,
-            scale,
-            offset,
-            time_scale,
-            start,
-            current,
-        } => {
+        BoundaryConfig::AnalyticPaper { scale, offset, time_scale, current } => {
+            Box::new(AnalyticPaperField {
+                scale: *scale,
+                offset: DVec2::from(*offset),
+                time_scale: *time_scale,
+                current: DVec2::from(*current),
+            })
+        }
+        BoundaryConfig::Recorded { file, scale, offset, time_scale, start, current } => {
             let path = scenario.resolve(file);
             let frames = recorded::read_frames(&path)?;
             Box::new(RecordedField::new(

@@ -27,9 +27,7 @@ pub fn read_frames(path: &Path) -> InputResult<Vec<Frame>> {
 }
 
 pub fn parse_frames(reader: impl std::io::Read, path: &Path) -> InputResult<Vec<Frame>> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(reader);
+    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(reader);
     let headers = rdr
         .headers()
         .map_err(|e| InputError::in_file(path, "line 1", format!("cannot read the header: {e}")))?
@@ -45,8 +43,7 @@ pub fn parse_frames(reader: impl std::io::Read, path: &Path) -> InputResult<Vec<
     let mut frames: Vec<Frame> = Vec::new();
     for (k, record) in rdr.records().enumerate() {
         let line = k + 2;
-        let record =
-            record.map_err(|e| InputError::in_file(path, format!("line {line}"), e.to_string()))?;
+        let record = record.map_err(|e| InputError::in_file(path, format!("line {line}"), e.to_string()))?;
         if record.len() != 3 {
             return Err(InputError::in_file(
                 path,
@@ -80,38 +77,24 @@ pub fn parse_frames(reader: impl std::io::Read, path: &Path) -> InputResult<Vec<
                 return Err(InputError::in_file(
                     path,
                     format!("line {line}, column t"),
-                    format!(
-                        "frames must be in ascending time (t = {t} after t = {})",
-                        f.t
-                    ),
+                    format!("frames must be in ascending time (t = {t} after t = {})", f.t),
                 ));
             }
-            _ => frames.push(Frame {
-                t,
-                vertices: vec![DVec2::new(x, y)],
-            }),
+            _ => frames.push(Frame { t, vertices: vec![DVec2::new(x, y)] }),
         }
     }
     if frames.is_empty() {
-        return Err(InputError::in_file(
-            path,
-            "rows",
-            "the file has no contour frames",
-        ));
+        return Err(InputError::in_file(path, "rows", "the file has no contour frames"));
     }
     for f in &mut frames {
-        if f.vertices.len() > 1 && f.vertices[0].distance(f.vertices[f.vertices.len() - 1]) < 1e-12
-        {
+        if f.vertices.len() > 1 && f.vertices[0].distance(f.vertices[f.vertices.len() - 1]) < 1e-12 {
             f.vertices.pop();
         }
         if f.vertices.len() < 3 {
             return Err(InputError::in_file(
                 path,
                 format!("frame t = {}", f.t),
-                format!(
-                    "each frame needs at least 3 vertices (got {})",
-                    f.vertices.len()
-                ),
+                format!("each frame needs at least 3 vertices (got {})", f.vertices.len()),
             ));
         }
     }
@@ -141,11 +124,7 @@ impl RecordedField {
             .into_iter()
             .map(|f| Contour::new(f.vertices.into_iter().map(|v| v * scale + offset).collect()))
             .collect();
-        Self {
-            times,
-            contours,
-            current,
-        }
+        Self { times, contours, current }
     }
 
     pub fn frame_times(&self) -> &[f64] {
@@ -174,11 +153,7 @@ impl RecordedField {
     fn sdf_and_gradient(&self, i: usize, p: DVec2) -> (f64, DVec2) {
         let c = &self.contours[i];
         let (d, closest) = c.signed_distance(p);
-        let g = if d.abs() > 1e-9 {
-            (p - closest) / d
-        } else {
-            c.outward_normal(p)
-        };
+        let g = if d.abs() > 1e-9 { (p - closest) / d } else { c.outward_normal(p) };
         (d, g)
     }
 
@@ -229,11 +204,7 @@ impl BoundaryField for RecordedField {
     fn normal_velocity(&self, p: DVec2, t: f64) -> DVec2 {
         let (_, g, phi_t) = self.blended(p, t);
         let g2 = g.length_squared();
-        if g2 < 1e-12 {
-            DVec2::ZERO
-        } else {
-            -g * (phi_t / g2)
-        }
+        if g2 < 1e-12 { DVec2::ZERO } else { -g * (phi_t / g2) }
     }
 
     fn current(&self, _p: DVec2, _t: f64) -> DVec2 {
@@ -256,24 +227,15 @@ mod tests {
     #[test]
     fn rejects_nan_with_line_and_column() {
         let csv = "t,x,y\n0,0,0\n0,1,NaN\n0,1,1\n";
-        let e = parse_frames(csv.as_bytes(), Path::new("c.csv"))
-            .unwrap_err()
-            .to_string();
-        assert_eq!(
-            e,
-            "c.csv: line 3, column y: must be a finite number (got NaN)"
-        );
+        let e = parse_frames(csv.as_bytes(), Path::new("c.csv")).unwrap_err().to_string();
+        assert_eq!(e, "c.csv: line 3, column y: must be a finite number (got NaN)");
     }
 
     #[test]
     fn rejects_bad_header_and_small_frames() {
-        let e = parse_frames("a,b,c\n".as_bytes(), Path::new("c.csv"))
-            .unwrap_err()
-            .to_string();
+        let e = parse_frames("a,b,c\n".as_bytes(), Path::new("c.csv")).unwrap_err().to_string();
         assert!(e.contains("header must be `t,x,y`"), "{e}");
-        let e = parse_frames("t,x,y\n0,0,0\n0,1,0\n".as_bytes(), Path::new("c.csv"))
-            .unwrap_err()
-            .to_string();
+        let e = parse_frames("t,x,y\n0,0,0\n0,1,0\n".as_bytes(), Path::new("c.csv")).unwrap_err().to_string();
         assert!(e.contains("at least 3 vertices"), "{e}");
     }
 
@@ -298,5 +260,44 @@ mod tests {
             prev = a;
         }
         assert!((area(9.9999) - area(10.0)).abs() < 1e-2);
+    }
+}
+
+/// The synthetic recording shipped as `assets/recorded-dye.csv`.
+///
+/// It stands in for contours segmented from a tank video (paper Sec. 6.2): a dye
+/// blob in a 0.1 m tank whose radius follows
+/// r(θ,t) = R(t)(1 + 0.22 cos(2θ − 0.021t) + 0.12 sin(3θ + 0.013t)),
+/// with R(t) = 0.016(1 + 0.12 sin(0.009t)) m, drifting on a slow Lissajous path.
+/// Frames every 4 s for 600 s, 48 vertices each, counter-clockwise. Regenerate it
+/// with `cargo run --release --example make_recorded_dye`; a test checks that the
+/// shipped file matches this function.
+pub mod synthetic {
+    use std::f64::consts::TAU;
+
+    pub const FRAME_STEP: f64 = 4.0;
+    pub const FRAMES: usize = 151;
+    pub const VERTICES: usize = 48;
+
+    pub fn vertex(t: f64, k: usize) -> (f64, f64) {
+        let th = TAU * k as f64 / VERTICES as f64;
+        let big_r = 0.016 * (1.0 + 0.12 * (0.009 * t).sin());
+        let r = big_r * (1.0 + 0.22 * (2.0 * th - 0.021 * t).cos() + 0.12 * (3.0 * th + 0.013 * t).sin());
+        let cx = 0.05 + 0.008 * (0.010 * t).sin();
+        let cy = 0.05 + 0.006 * (0.0075 * t).cos();
+        (cx + r * th.cos(), cy + r * th.sin())
+    }
+
+    /// The CSV text, `t,x,y`.
+    pub fn csv() -> String {
+        let mut out = String::from("t,x,y\n");
+        for f in 0..FRAMES {
+            let t = f as f64 * FRAME_STEP;
+            for k in 0..VERTICES {
+                let (x, y) = vertex(t, k);
+                out.push_str(&format!("{t},{x:.6},{y:.6}\n"));
+            }
+        }
+        out
     }
 }

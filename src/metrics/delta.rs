@@ -20,8 +20,7 @@ fn to_geo(poly: &[DVec2]) -> Polygon<f64> {
 pub fn valid_area(poly: &[DVec2]) -> f64 {
     let p = to_geo(poly);
     let empty = Polygon::new(LineString::new(vec![]), vec![]);
-    p.boolean_op_with_fill_rule(&empty, OpType::Union, FillRule::NonZero)
-        .unsigned_area()
+    p.boolean_op_with_fill_rule(&empty, OpType::Union, FillRule::NonZero).unsigned_area()
 }
 
 /// δ(Ω, Ω̂) = (μ(Ω∖Ω̂) + μ(Ω̂∖Ω)) / μ(Ω).

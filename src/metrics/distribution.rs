@@ -3,9 +3,7 @@
 /// ε for each robot, from the cut-polyline lengths in ring order.
 pub fn distribution_errors(lengths: &[f64]) -> Vec<f64> {
     let n = lengths.len();
-    (0..n)
-        .map(|i| 0.5 * (lengths[(i + 1) % n] + lengths[(i + n - 1) % n]) - lengths[i])
-        .collect()
+    (0..n).map(|i| 0.5 * (lengths[(i + 1) % n] + lengths[(i + n - 1) % n]) - lengths[i]).collect()
 }
 
 #[cfg(test)]

@@ -38,11 +38,7 @@ impl RunningStats {
         if self.count == 0 {
             return StatsSummary::default();
         }
-        StatsSummary {
-            mean: Some(self.sum / self.count as f64),
-            max: Some(self.max),
-            last: self.last,
-        }
+        StatsSummary { mean: Some(self.sum / self.count as f64), max: Some(self.max), last: self.last }
     }
 }
 
@@ -56,13 +52,6 @@ mod tests {
         for x in [1.0, 3.0, f64::NAN, 2.0] {
             s.push(x);
         }
-        assert_eq!(
-            s.summary(),
-            StatsSummary {
-                mean: Some(2.0),
-                max: Some(3.0),
-                last: Some(2.0)
-            }
-        );
+        assert_eq!(s.summary(), StatsSummary { mean: Some(2.0), max: Some(3.0), last: Some(2.0) });
     }
 }

@@ -7,16 +7,12 @@ use rerun::blueprint::{
 pub fn default_layout() -> Blueprint {
     let map = Spatial2DView::new("map").with_origin("/world");
     let plots = Vertical::new([
-        ContainerLike::from(
-            TimeSeriesView::new("δ: estimate, forecast, baseline").with_contents([
-                "/metrics/delta",
-                "/metrics/forecast_delta",
-                "/metrics/baseline_delta",
-            ]),
-        ),
-        ContainerLike::from(
-            TimeSeriesView::new("tracking error (m)").with_origin("/metrics/tracking_error"),
-        ),
+        ContainerLike::from(TimeSeriesView::new("δ: estimate, forecast, baseline").with_contents([
+            "/metrics/delta",
+            "/metrics/forecast_delta",
+            "/metrics/baseline_delta",
+        ])),
+        ContainerLike::from(TimeSeriesView::new("tracking error (m)").with_origin("/metrics/tracking_error")),
         ContainerLike::from(
             TimeSeriesView::new("distribution error ε (m), total variation")
                 .with_contents(["/metrics/distribution_error/**", "/metrics/total_variation"]),

@@ -53,28 +53,13 @@ pub fn distribution_error(i: usize) -> String {
 
 /// Every entity a run with `robots` boats logs (the flow only for the advected kind).
 pub fn expected(robots: usize, with_flow: bool) -> Vec<String> {
-    let mut v: Vec<String> = [
-        TRUE_BOUNDARY,
-        ESTIMATE,
-        FORECAST,
-        BASELINE,
-        SAMPLES,
-        DELTA,
-        FORECAST_DELTA,
-        BASELINE_DELTA,
-        EVENTS,
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
+    let mut v: Vec<String> =
+        [TRUE_BOUNDARY, ESTIMATE, FORECAST, BASELINE, SAMPLES, DELTA, FORECAST_DELTA, BASELINE_DELTA, EVENTS]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
     for i in 0..robots {
-        v.extend([
-            boat(i),
-            boat_path(i),
-            piecewise(i),
-            tracking_error(i),
-            distribution_error(i),
-        ]);
+        v.extend([boat(i), boat_path(i), piecewise(i), tracking_error(i), distribution_error(i)]);
     }
     if with_flow {
         v.push(FLOW.to_string());

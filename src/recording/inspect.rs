@@ -24,27 +24,17 @@ pub fn read_rrd(path: &Path) -> Result<RecordingContents, String> {
     let mut out = RecordingContents::default();
     for msg in decoder {
         let msg = msg.map_err(|e| {
-            format!(
-                "{}: decoding failed after {} messages: {e}",
-                path.display(),
-                out.messages
-            )
+            format!("{}: decoding failed after {} messages: {e}", path.display(), out.messages)
         })?;
         out.messages += 1;
         if let LogMsg::ArrowMsg(store, arrow) = &msg {
             if store.kind() != rerun::StoreKind::Recording {
                 continue;
             }
-            let chunk = Chunk::from_arrow_msg(arrow)
-                .map_err(|e| format!("{}: bad chunk: {e}", path.display()))?;
+            let chunk =
+                Chunk::from_arrow_msg(arrow).map_err(|e| format!("{}: bad chunk: {e}", path.display()))?;
             out.chunks += 1;
-            out.entities.insert(
-                chunk
-                    .entity_path()
-                    .to_string()
-                    .trim_start_matches('/')
-                    .to_string(),
-            );
+            out.entities.insert(chunk.entity_path().to_string().trim_start_matches('/').to_string());
         }
     }
     Ok(out)

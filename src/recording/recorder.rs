@@ -4,8 +4,8 @@
 use std::path::PathBuf;
 
 use rerun::{
-    Arrows2D, Color, LineStrips2D, Points2D, Radius, RecordingStream, RecordingStreamBuilder,
-    Scalars, TextLog,
+    Arrows2D, Color, LineStrips2D, Points2D, Radius, RecordingStream, RecordingStreamBuilder, Scalars,
+    TextLog,
 };
 
 use super::blueprint::default_layout;
@@ -78,17 +78,11 @@ fn err(e: impl std::fmt::Display) -> String {
 impl Recorder {
     /// Open the sinks. `recording_id` is derived from the scenario and seed so the same run
     /// gets the same id.
-    pub fn open(
-        application: &'static str,
-        recording_id: &str,
-        sinks: &Sinks,
-    ) -> RecordResult<Self> {
+    pub fn open(application: &'static str, recording_id: &str, sinks: &Sinks) -> RecordResult<Self> {
         use rerun::sink::{FileSink, GrpcSink, LogSink};
         let mut list: Vec<Box<dyn LogSink>> = Vec::new();
         if let Some(path) = &sinks.rrd {
-            list.push(Box::new(
-                FileSink::new(path.clone()).map_err(|e| format!("{}: {e}", path.display()))?,
-            ));
+            list.push(Box::new(FileSink::new(path.clone()).map_err(|e| format!("{}: {e}", path.display()))?));
         }
         if sinks.spawn {
             rerun::spawn(&rerun::SpawnOptions::default())
@@ -97,9 +91,7 @@ impl Recorder {
             list.push(Box::new(GrpcSink::new(uri)));
         }
         if let Some(url) = &sinks.connect {
-            let uri = url
-                .parse()
-                .map_err(|e| format!("--connect: `{url}` is not a Rerun gRPC URL: {e}"))?;
+            let uri = url.parse().map_err(|e| format!("--connect: `{url}` is not a Rerun gRPC URL: {e}"))?;
             list.push(Box::new(GrpcSink::new(uri)));
         }
         let rec = RecordingStreamBuilder::new(application)
@@ -174,16 +166,11 @@ impl Recorder {
     }
 
     pub fn samples(&self, samples: &[(usize, DVec2)]) -> RecordResult<()> {
-        let pos: Vec<[f32; 2]> = samples
-            .iter()
-            .map(|s| [s.1.x as f32, s.1.y as f32])
-            .collect();
+        let pos: Vec<[f32; 2]> = samples.iter().map(|s| [s.1.x as f32, s.1.y as f32]).collect();
         let colors: Vec<Color> = samples.iter().map(|s| robot_color(s.0)).collect();
         self.log(
             ent::SAMPLES,
-            &Points2D::new(pos)
-                .with_colors(colors)
-                .with_radii([Radius::new_ui_points(2.0)]),
+            &Points2D::new(pos).with_colors(colors).with_radii([Radius::new_ui_points(2.0)]),
         )
     }
 
@@ -194,13 +181,8 @@ impl Recorder {
             let (s, c) = b.heading.sin_cos();
             let body = |x: f64, y: f64| b.position + DVec2::new(c * x - s * y, s * x + c * y);
             let (hl, hw) = (0.5 * b.length, 0.5 * b.width);
-            let hull = [
-                body(-hl, -hw),
-                body(0.6 * hl, -hw),
-                body(hl, 0.0),
-                body(0.6 * hl, hw),
-                body(-hl, hw),
-            ];
+            let hull =
+                [body(-hl, -hw), body(0.6 * hl, -hw), body(hl, 0.0), body(0.6 * hl, hw), body(-hl, hw)];
             self.log(
                 &ent::boat(i),
                 &LineStrips2D::new([closed(&hull)])
@@ -217,13 +199,11 @@ impl Recorder {
             }
             self.log(
                 &ent::boat(i),
-                &Arrows2D::from_vectors(xy(&vectors))
-                    .with_origins(xy(&origins))
-                    .with_colors([
-                        color,
-                        Color::from_rgb(220, 60, 60),
-                        Color::from_rgb(60, 180, 60),
-                    ]),
+                &Arrows2D::from_vectors(xy(&vectors)).with_origins(xy(&origins)).with_colors([
+                    color,
+                    Color::from_rgb(220, 60, 60),
+                    Color::from_rgb(60, 180, 60),
+                ]),
             )?;
             self.log(
                 &ent::boat_path(i),
@@ -262,19 +242,11 @@ impl Recorder {
     }
 
     pub fn scalar(&self, path: &str, value: f64) -> RecordResult<()> {
-        if value.is_finite() {
-            self.log(path, &Scalars::single(value))
-        } else {
-            Ok(())
-        }
+        if value.is_finite() { self.log(path, &Scalars::single(value)) } else { Ok(()) }
     }
 
     pub fn event(&self, text: &str, warn: bool) -> RecordResult<()> {
-        let level = if warn {
-            rerun::TextLogLevel::WARN
-        } else {
-            rerun::TextLogLevel::INFO
-        };
+        let level = if warn { rerun::TextLogLevel::WARN } else { rerun::TextLogLevel::INFO };
         self.log(ent::EVENTS, &TextLog::new(text).with_level(level))
     }
 

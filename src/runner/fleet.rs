@@ -6,7 +6,7 @@ use crate::boats::kinematic::KinematicRobot;
 use crate::boats::physics::BoatWorld;
 use crate::boats::{BoatState, Thrust};
 use crate::control::mixer::{MotionEstimate, mix};
-use crate::control::tracker::BangBangTracker;
+use crate::control::tracker::{BangBangTracker, TrackerState};
 use crate::geometry::DVec2;
 
 pub enum Fleet {
@@ -14,6 +14,7 @@ pub enum Fleet {
         world: BoatWorld,
         estimates: Vec<MotionEstimate>,
         tracker: BangBangTracker,
+        states: Vec<TrackerState>,
     },
     Kinematic {
         robots: Vec<KinematicRobot>,
@@ -22,21 +23,17 @@ pub enum Fleet {
 
 impl Fleet {
     pub fn physics(params: BoatParams, poses: &[(DVec2, f64)], dt: f64) -> Self {
-        let tracker = BangBangTracker::new(params.turn_rate);
+        let tracker = BangBangTracker::new(params.turn_rate, params.max_turn);
         Fleet::Physics {
             world: BoatWorld::new(params, poses, dt),
             estimates: vec![MotionEstimate::default(); poses.len()],
             tracker,
+            states: vec![TrackerState::default(); poses.len()],
         }
     }
 
     pub fn kinematic(starts: &[DVec2], boundary: &[DVec2]) -> Self {
-        Fleet::Kinematic {
-            robots: starts
-                .iter()
-                .map(|&p| KinematicRobot::new(p, boundary))
-                .collect(),
-        }
+        Fleet::Kinematic { robots: starts.iter().map(|&p| KinematicRobot::new(p, boundary)).collect() }
     }
 
     pub fn state(&self, i: usize) -> BoatState {
@@ -91,14 +88,9 @@ impl Fleet {
     }
 
     /// Physics: steer boat i by the bang-bang tracker at commanded speed `speed`.
-    pub fn command(&mut self, i: usize, inside: bool, found_boundary: bool, speed: f64) {
-        if let Fleet::Physics {
-            world,
-            estimates,
-            tracker,
-        } = self
-        {
-            let yaw = tracker.yaw_rate(inside, found_boundary);
+    pub fn command(&mut self, i: usize, inside: bool, heading: f64, speed: f64) {
+        if let Fleet::Physics { world, estimates, tracker, states } = self {
+            let yaw = tracker.yaw_rate(&mut states[i], inside, heading);
             let thrust = mix(world.params(), &estimates[i], speed, yaw);
             world.set_command(i, thrust);
         }

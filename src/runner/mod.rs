@@ -126,15 +126,11 @@ fn start_poses(s: &Scenario, poly: &[DVec2], contour: &Contour) -> Vec<(DVec2, f
                     let frac = s.fleet.spread_fraction * i as f64 / n as f64;
                     let k = ((frac * dense.len() as f64) as usize).min(dense.len() - 1);
                     let p = dense[k];
-                    let tangent = (dense[(k + 1) % dense.len()]
-                        - dense[(k + dense.len() - 1) % dense.len()])
-                    .normalize_or_zero();
+                    let tangent = (dense[(k + 1) % dense.len()] - dense[(k + dense.len() - 1) % dense.len()])
+                        .normalize_or_zero();
                     let outward = DVec2::new(tangent.y, -tangent.x);
                     let _ = total;
-                    (
-                        p + outward * s.fleet.start_outside,
-                        tangent.y.atan2(tangent.x),
-                    )
+                    (p + outward * s.fleet.start_outside, tangent.y.atan2(tangent.x))
                 })
                 .collect()
         }
@@ -149,11 +145,7 @@ struct Faults {
 
 impl Faults {
     fn extra_current(&self, t: f64) -> DVec2 {
-        self.currents
-            .iter()
-            .filter(|c| t >= c.0 && t < c.0 + c.1)
-            .map(|c| c.2)
-            .sum()
+        self.currents.iter().filter(|c| t >= c.0 && t < c.0 + c.1).map(|c| c.2).sum()
     }
 }
 
@@ -194,24 +186,9 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
         })
         .collect();
     let faults = Faults {
-        dropouts: s
-            .faults
-            .dropout
-            .iter()
-            .map(|d| (d.at, d.robot as usize))
-            .collect(),
-        stuck: s
-            .faults
-            .thruster_stuck
-            .iter()
-            .map(|f| (f.at, f.duration, f.robot as usize, f.side))
-            .collect(),
-        currents: s
-            .faults
-            .current
-            .iter()
-            .map(|c| (c.at, c.duration, DVec2::from(c.velocity)))
-            .collect(),
+        dropouts: s.faults.dropout.iter().map(|d| (d.at, d.robot as usize)).collect(),
+        stuck: s.faults.thruster_stuck.iter().map(|f| (f.at, f.duration, f.robot as usize, f.side)).collect(),
+        currents: s.faults.current.iter().map(|c| (c.at, c.duration, DVec2::from(c.velocity))).collect(),
     };
 
     let speed = s.fleet.speed;
@@ -224,8 +201,7 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
             None => s.fleet.speed_limits[1] * speed,
         },
     };
-    let cut_radius =
-        4.0 * speed * s.sample_period + 3.0 * (s.sensing.gps_noise + s.sensing.gps_bias);
+    let cut_radius = 4.0 * speed * s.sample_period + 3.0 * (s.sensing.gps_noise + s.sensing.gps_bias);
     let mut sampler = CooperativeSampler::new(n, cut_radius);
     let mut ring = RingNetwork::new(n, s.faults.message_loss, s.seed ^ 0x5eed_0f_a11);
     let est = &s.estimator;
@@ -243,12 +219,8 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
     let recorder = match (&opts.sinks.rrd, &opts.sinks.connect, opts.sinks.spawn) {
         (None, None, false) => None,
         _ => Some(
-            Recorder::open(
-                "boundary-fleet",
-                &format!("{}-seed{}-n{}", s.name, s.seed, n),
-                &opts.sinks,
-            )
-            .map_err(RunError::Recording)?,
+            Recorder::open("boundary-fleet", &format!("{}-seed{}-n{}", s.name, s.seed, n), &opts.sinks)
+                .map_err(RunError::Recording)?,
         ),
     };
     let rec_err = RunError::Recording;
@@ -319,11 +291,7 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
     for k in 0..=total_steps {
         let t = k as f64 * dt;
         t_end = t;
-        if opts
-            .stop
-            .as_ref()
-            .is_some_and(|f| f.load(Ordering::Relaxed))
-        {
+        if opts.stop.as_ref().is_some_and(|f| f.load(Ordering::Relaxed)) {
             stopped_early = true;
             break;
         }
@@ -355,8 +323,7 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
             if (port, stbd) != stuck_state[i] {
                 stuck_state[i] = (port, stbd);
                 fleet.set_stuck(i, port, stbd);
-                let text =
-                    format!("robot {i}: thrusters stuck at zero: port {port}, starboard {stbd}");
+                let text = format!("robot {i}: thrusters stuck at zero: port {port}, starboard {stbd}");
                 log_event(&mut events, &recorder, t, text, true)?;
             }
         }
@@ -444,35 +411,19 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
             let truth_contour = Contour::new(truth.clone());
             let track: Vec<f64> = (0..n)
                 .filter(|&i| active[i])
-                .map(|i| {
-                    truth_contour
-                        .signed_distance(fleet.state(i).position)
-                        .0
-                        .abs()
-                })
+                .map(|i| truth_contour.signed_distance(fleet.state(i).position).0.abs())
                 .collect();
             let lost_limit = 0.5 * perimeter(&truth);
             for i in (0..n).filter(|&i| active[i]) {
-                let d = truth_contour
-                    .signed_distance(fleet.state(i).position)
-                    .0
-                    .abs();
+                let d = truth_contour.signed_distance(fleet.state(i).position).0.abs();
                 if d > lost_limit {
-                    return Err(RunError::BoatLost {
-                        robot: i,
-                        t,
-                        distance: d,
-                    });
+                    return Err(RunError::BoatLost { robot: i, t, distance: d });
                 }
             }
             let members = ring.members().to_vec();
             let lengths: Vec<f64> = members.iter().map(|&i| sampler.length(i)).collect();
             let enclosed = sampler.enclosed_at().is_some();
-            let dist = if enclosed {
-                distribution_errors(&lengths)
-            } else {
-                vec![]
-            };
+            let dist = if enclosed { distribution_errors(&lengths) } else { vec![] };
             let mut row = MetricRow {
                 t,
                 delta: None,
@@ -570,10 +521,8 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
                     .collect();
                 rec.samples(&samples).map_err(rec_err)?;
                 if let Some(grid) = &flow_grid {
-                    let arrows: Vec<(DVec2, DVec2)> = grid
-                        .iter()
-                        .map(|&p| (p, field.current(p, t) * grid_arrow_scale(s)))
-                        .collect();
+                    let arrows: Vec<(DVec2, DVec2)> =
+                        grid.iter().map(|&p| (p, field.current(p, t) * grid_arrow_scale(s))).collect();
                     rec.flow(&arrows).map_err(rec_err)?;
                 }
                 use crate::recording::entities as ent;
@@ -609,7 +558,7 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
         // Control and motion.
         for i in (0..n).filter(|&i| active[i]) {
             if let Some(r) = readings[i] {
-                fleet.command(i, r.inside, found[i], speeds[i]);
+                fleet.command(i, r.inside, r.heading, speeds[i]);
             }
         }
         let t_next = t + dt;
@@ -621,13 +570,7 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
         };
         let extra = faults.extra_current(t);
         let f = &field;
-        fleet.step(
-            dt,
-            |p| f.current(p, t) + extra,
-            kin_poly.as_deref(),
-            &speeds,
-            &active,
-        );
+        fleet.step(dt, |p| f.current(p, t) + extra, kin_poly.as_deref(), &speeds, &active);
         if let Some(pb) = &progress {
             if k % 256 == 0 {
                 pb.set_position(k as u64);
@@ -638,13 +581,7 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
         pb.finish_and_clear();
     }
     if stopped_early {
-        log_event(
-            &mut events,
-            &recorder,
-            t_end,
-            "run stopped early".into(),
-            true,
-        )?;
+        log_event(&mut events, &recorder, t_end, "run stopped early".into(), true)?;
     }
     if let Some(rec) = recorder {
         rec.finish().map_err(RunError::Recording)?;
@@ -658,11 +595,7 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
         mode: s.fleet.mode.as_str().to_string(),
         duration_s: t_end,
         wall_s,
-        realtime_factor: if wall_s > 0.0 {
-            t_end / wall_s
-        } else {
-            f64::INFINITY
-        },
+        realtime_factor: if wall_s > 0.0 { t_end / wall_s } else { f64::INFINITY },
         enclosed_at_s: sampler.enclosed_at(),
         samples: samples_total,
         ring_messages: traffic.messages,
@@ -677,11 +610,7 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
         active_robots: active.iter().filter(|a| **a).count(),
         stopped_early,
     };
-    Ok(RunOutput {
-        summary,
-        history,
-        events,
-    })
+    Ok(RunOutput { summary, history, events })
 }
 
 /// The history as CSV: one row per recording tick; per-robot columns hold the mean over robots.
@@ -691,10 +620,7 @@ pub fn history_csv(rows: &[MetricRow]) -> String {
         if v.is_empty() {
             String::new()
         } else {
-            format!(
-                "{}",
-                v.iter().map(|x| x.abs()).sum::<f64>() / v.len() as f64
-            )
+            format!("{}", v.iter().map(|x| x.abs()).sum::<f64>() / v.len() as f64)
         }
     };
     let mut out = String::from(
@@ -734,10 +660,7 @@ fn flow_grid(s: &Scenario, poly: &[DVec2], poses: &[(DVec2, f64)]) -> Option<Vec
         (0..m * m)
             .map(|k| {
                 let (a, b) = ((k % m) as f64 + 0.5, (k / m) as f64 + 0.5);
-                DVec2::new(
-                    lo.x + (hi.x - lo.x) * a / m as f64,
-                    lo.y + (hi.y - lo.y) * b / m as f64,
-                )
+                DVec2::new(lo.x + (hi.x - lo.x) * a / m as f64, lo.y + (hi.y - lo.y) * b / m as f64)
             })
             .collect(),
     )
@@ -746,11 +669,7 @@ fn flow_grid(s: &Scenario, poly: &[DVec2], poses: &[(DVec2, f64)]) -> Option<Vec
 /// Flow arrows are drawn as the distance the water moves in this many seconds.
 fn grid_arrow_scale(s: &Scenario) -> f64 {
     match &s.boundary {
-        BoundaryConfig::Advected {
-            cell_size,
-            strength,
-            ..
-        } if *strength > 0.0 => 0.3 * cell_size / strength,
+        BoundaryConfig::Advected { cell_size, strength, .. } if *strength > 0.0 => 0.3 * cell_size / strength,
         _ => 1.0,
     }
 }

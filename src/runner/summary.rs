@@ -59,42 +59,25 @@ impl Summary {
             self.duration_s,
             self.wall_s,
             self.realtime_factor,
-            if self.stopped_early {
-                ", stopped early"
-            } else {
-                ""
-            }
+            if self.stopped_early { ", stopped early" } else { "" }
         ));
         out.push_str(&format!(
             "  enclosed at      {}\n",
-            self.enclosed_at_s
-                .map_or("never".to_string(), |t| format!("{t:.1} s"))
+            self.enclosed_at_s.map_or("never".to_string(), |t| format!("{t:.1} s"))
         ));
         out.push_str(&format!(
             "  samples          {}   ring: {} messages, {} bytes, {} resent\n",
             self.samples, self.ring_messages, self.ring_bytes, self.ring_resent
         ));
-        out.push_str(&format!(
-            "  delta            {}\n",
-            f(&self.delta, 100.0, "%")
-        ));
+        out.push_str(&format!("  delta            {}\n", f(&self.delta, 100.0, "%")));
         out.push_str(&format!(
             "  forecast delta   {}   (horizon {:.0} s)\n",
             f(&self.forecast_delta, 100.0, "%"),
             self.forecast_horizon_s
         ));
-        out.push_str(&format!(
-            "  baseline delta   {}\n",
-            f(&self.baseline_delta, 100.0, "%")
-        ));
-        out.push_str(&format!(
-            "  tracking error   {}\n",
-            f(&self.tracking_error_m, 1.0, " m")
-        ));
-        out.push_str(&format!(
-            "  distribution err {}\n",
-            f(&self.distribution_error, 1.0, " m")
-        ));
+        out.push_str(&format!("  baseline delta   {}\n", f(&self.baseline_delta, 100.0, "%")));
+        out.push_str(&format!("  tracking error   {}\n", f(&self.tracking_error_m, 1.0, " m")));
+        out.push_str(&format!("  distribution err {}\n", f(&self.distribution_error, 1.0, " m")));
         out
     }
 }

@@ -57,11 +57,7 @@ pub fn find_cut(path: &VecDeque<PathPoint>, z: DVec2, zdot: DVec2, radius: f64) 
         for i in (0..path.len() - 1).rev() {
             let (p, q) = (path[i].p, path[i + 1].p);
             if let Some((_, v)) = segment_intersection(a, b, p, q) {
-                return Some(Cut {
-                    index: i,
-                    u: v,
-                    point: p.lerp(q, v),
-                });
+                return Some(Cut { index: i, u: v, point: p.lerp(q, v) });
             }
         }
     }
@@ -70,14 +66,7 @@ pub fn find_cut(path: &VecDeque<PathPoint>, z: DVec2, zdot: DVec2, radius: f64) 
         let (c, u) = closest_on_segment(z, path[i].p, path[i + 1].p);
         let d = c.distance(z);
         if d <= radius && best.is_none_or(|(_, bd)| d < bd) {
-            best = Some((
-                Cut {
-                    index: i,
-                    u,
-                    point: c,
-                },
-                d,
-            ));
+            best = Some((Cut { index: i, u, point: c }, d));
         }
     }
     best.map(|(c, _)| c)
@@ -93,10 +82,7 @@ pub fn apply_cut(path: &mut VecDeque<PathPoint>, cut: &Cut) {
 }
 
 pub fn path_length(path: &VecDeque<PathPoint>) -> f64 {
-    path.iter()
-        .zip(path.iter().skip(1))
-        .map(|(a, b)| a.p.distance(b.p))
-        .sum()
+    path.iter().zip(path.iter().skip(1)).map(|(a, b)| a.p.distance(b.p)).sum()
 }
 
 #[cfg(test)]
@@ -129,23 +115,11 @@ mod tests {
     #[test]
     fn most_recent_of_several_crossings() {
         // A path that crosses x = 2 three times.
-        let pts = [
-            (0.0, 0.0),
-            (3.0, 0.0),
-            (3.0, 1.0),
-            (1.0, 1.0),
-            (1.0, 2.0),
-            (3.0, 2.0),
-        ];
+        let pts = [(0.0, 0.0), (3.0, 0.0), (3.0, 1.0), (1.0, 1.0), (1.0, 2.0), (3.0, 2.0)];
         let path: VecDeque<PathPoint> = pts
             .iter()
             .enumerate()
-            .map(|(k, &(x, y))| PathPoint {
-                t: k as f64,
-                p: DVec2::new(x, y),
-                s: 0.0,
-                observed: true,
-            })
+            .map(|(k, &(x, y))| PathPoint { t: k as f64, p: DVec2::new(x, y), s: 0.0, observed: true })
             .collect();
         let cut = find_cut(&path, DVec2::new(2.0, 1.0), DVec2::new(0.0, 1.0), 5.0).unwrap();
         assert_eq!(cut.index, 4);

@@ -90,12 +90,7 @@ impl CooperativeSampler {
             cut_s: None,
             closed: false,
         };
-        Self {
-            robots: vec![r; robots],
-            cut_radius,
-            enclosed_at: None,
-            total_length: 0.0,
-        }
+        Self { robots: vec![r; robots], cut_radius, enclosed_at: None, total_length: 0.0 }
     }
 
     pub fn enclosed_at(&self) -> Option<f64> {
@@ -134,12 +129,7 @@ impl CooperativeSampler {
         for &i in &members {
             if let Some(obs) = observations[i] {
                 let r = &mut self.robots[i];
-                r.path.push_back(PathPoint {
-                    t: obs.t,
-                    p: obs.p,
-                    s: f64::NAN,
-                    observed: true,
-                });
+                r.path.push_back(PathPoint { t: obs.t, p: obs.p, s: f64::NAN, observed: true });
                 if r.path.len() > MAX_PATH_POINTS {
                     r.path.pop_front();
                 }
@@ -169,11 +159,7 @@ impl CooperativeSampler {
             if !members.iter().all(|&i| self.robots[i].closed) {
                 return Vec::new();
             }
-            let t = members
-                .iter()
-                .filter_map(|&i| self.robots[i].latest)
-                .map(|o| o.t)
-                .fold(0.0, f64::max);
+            let t = members.iter().filter_map(|&i| self.robots[i].latest).map(|o| o.t).fold(0.0, f64::max);
             self.enclosed_at = Some(t);
             events.push(SamplingEvent::Enclosed { t });
             return self.initial_parameterization(&members, &cuts, ring);
@@ -226,11 +212,7 @@ impl CooperativeSampler {
             let place = self.robots[first].cut_s.map(|c| {
                 let r = &self.robots[leader].path;
                 let n = r.len();
-                let predicted = if n >= 2 {
-                    r[n - 2].s + r[n - 2].p.distance(r[n - 1].p) / total
-                } else {
-                    c
-                };
+                let predicted = if n >= 2 { r[n - 2].s + r[n - 2].p.distance(r[n - 1].p) / total } else { c };
                 predicted + gain * wrap_unit(c - predicted)
             });
             if let Some(sample) = self.advance_by_arc(leader, place) {
@@ -274,11 +256,7 @@ impl CooperativeSampler {
         .max(prev.s);
         let last = &mut r.path[n - 1];
         last.s = s;
-        Some(Sample {
-            t: last.t,
-            s,
-            p: last.p,
-        })
+        Some(Sample { t: last.t, s, p: last.p })
     }
 
     /// A lone robot (n = 1, or the last one left) encloses when its path closes on itself.
@@ -297,11 +275,7 @@ impl CooperativeSampler {
         // not "cut" at its own last step.
         let half = r.path.len() / 2;
         let older: VecDeque<PathPoint> = r.path.iter().take(half.max(2)).copied().collect();
-        let cut = if half >= 2 {
-            find_cut(&older, z.p, z.zdot, self.cut_radius)
-        } else {
-            None
-        };
+        let cut = if half >= 2 { find_cut(&older, z.p, z.zdot, self.cut_radius) } else { None };
         if self.enclosed_at.is_none() {
             let Some(c) = cut else { return Vec::new() };
             self.enclosed_at = Some(z.t);
@@ -317,9 +291,7 @@ impl CooperativeSampler {
         self.total_length = r.length;
         r.successor_length = r.length;
         if new_points.contains(&i) {
-            self.advance_by_arc(i, None)
-                .map(|s| vec![(i, s)])
-                .unwrap_or_default()
+            self.advance_by_arc(i, None).map(|s| vec![(i, s)]).unwrap_or_default()
         } else {
             Vec::new()
         }
@@ -371,22 +343,11 @@ impl CooperativeSampler {
                     arc += q.distance(pt.p);
                 }
                 prev = Some(pt.p);
-                pt.s = if total > 0.0 {
-                    (offset + arc) / total
-                } else {
-                    0.0
-                };
+                pt.s = if total > 0.0 { (offset + arc) / total } else { 0.0 };
             }
             // Interpolated cut points are not samples.
             for pt in r.path.iter().filter(|pt| pt.observed) {
-                out.push((
-                    i,
-                    Sample {
-                        t: pt.t,
-                        s: pt.s,
-                        p: pt.p,
-                    },
-                ));
+                out.push((i, Sample { t: pt.t, s: pt.s, p: pt.p }));
             }
             offset += r.length;
         }
