@@ -95,7 +95,7 @@ mod tests {
         let mut sq = 0.0;
         let n = 20_000;
         for k in 0..n {
-            let r = s.read(&truth, &field, k as f64 * 1e-3);
+            let r = s.read(&truth, &field, k as f64 * 4e-4);
             let e = r.fix.unwrap() - truth.position;
             sum += e;
             sq += e.length_squared();

@@ -39,7 +39,7 @@ mod tests {
     fn robots_on_a_circle_converge_to_equal_spacing() {
         let law = SpacingLaw { cruise: 1.0, gain: 0.05, min_speed: 0.0, max_speed: 10.0 };
         let length = 100.0;
-        let mut r = [0.0, 5.0, 20.0, 60.0];
+        let mut r: [f64; 4] = [0.0, 5.0, 20.0, 60.0];
         let n = r.len();
         let dt = 0.1;
         for _ in 0..20_000 {

@@ -6,7 +6,8 @@
 //! for the near one. Of several crossings the most recent is used (the paper's
 //! first special case). Where ż = 0, or the line misses the path (a static
 //! boundary, a tangential ż), the nearest point of the path to z_{i−1} is used if
-//! it lies within `radius` (the paper's second special case, p_i = z_{i−1}).
+//! it lies within `radius`/2 and is not the path's oldest end (the paper's second
+//! special case, p_i = z_{i−1}).
 
 use std::collections::VecDeque;
 
@@ -61,15 +62,17 @@ pub fn find_cut(path: &VecDeque<PathPoint>, z: DVec2, zdot: DVec2, radius: f64) 
             }
         }
     }
+    // The nearest point counts only if the predecessor has reached the path: not its
+    // oldest end, and within half the radius (a boat's tracking band, not a gap).
     let mut best: Option<(Cut, f64)> = None;
     for i in (0..path.len() - 1).rev() {
         let (c, u) = closest_on_segment(z, path[i].p, path[i + 1].p);
         let d = c.distance(z);
-        if d <= radius && best.is_none_or(|(_, bd)| d < bd) {
+        if best.is_none_or(|(_, bd)| d < bd) {
             best = Some((Cut { index: i, u, point: c }, d));
         }
     }
-    best.map(|(c, _)| c)
+    best.filter(|(c, d)| *d <= 0.5 * radius && (c.index > 0 || c.u > 0.0)).map(|(c, _)| c)
 }
 
 /// Drop everything older than the cut and start the path at the cut point.
@@ -129,6 +132,8 @@ mod tests {
     fn zero_zdot_uses_nearest_point_and_radius_limits() {
         let path = line_path(10);
         let cut = find_cut(&path, DVec2::new(4.2, 0.3), DVec2::ZERO, 1.0).unwrap();
+        // Behind the path's start: the predecessor has not reached it yet.
+        assert!(find_cut(&path, DVec2::new(-0.2, 0.0), DVec2::ZERO, 1.0).is_none());
         assert!((cut.point - DVec2::new(4.2, 0.0)).length() < 1e-12);
         assert!(find_cut(&path, DVec2::new(4.2, 3.0), DVec2::ZERO, 1.0).is_none());
         assert!(find_cut(&path, DVec2::new(4.2, 3.0), DVec2::new(0.0, 1.0), 1.0).is_none());

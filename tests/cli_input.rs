@@ -1,0 +1,177 @@
+//! The command line: every shipped scenario checks; bad input gives one clear line and a
+//! non-zero exit, never a panic.
+
+mod common;
+
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_boundary-fleet"))
+}
+
+/// Run `check` on a scenario text written to a temp file; return (success, stderr).
+fn check_text(tag: &str, text: &str) -> (bool, String, std::path::PathBuf) {
+    let dir = common::tempdir(tag);
+    let path = dir.join("bad.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = bin().arg("check").arg(&path).output().unwrap();
+    (out.status.success(), String::from_utf8_lossy(&out.stderr).to_string(), path)
+}
+
+fn assert_one_clear_line(stderr: &str, file: &std::path::Path, field: &str) {
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "expected one line, got: {stderr}");
+    let line = lines[0];
+    assert!(line.starts_with("error: "), "{line}");
+    assert!(line.contains(&file.display().to_string()), "names the file: {line}");
+    assert!(line.contains(field), "names the field `{field}`: {line}");
+    assert!(!line.contains("panicked"), "{line}");
+}
+
+const GOOD: &str = r#"
+name = "t"
+duration = 10.0
+dt = 0.1
+sample_period = 1.0
+[boundary]
+kind = "analytic-paper"
+[fleet]
+robots = 3
+mode = "kinematic"
+speed = 5.0
+gain = 0.1
+"#;
+
+#[test]
+fn every_shipped_scenario_passes_check() {
+    let dir = common::repo().join("scenarios");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let out = bin().arg("check").arg(&path).output().unwrap();
+            assert!(out.status.success(), "{}: {}", path.display(), String::from_utf8_lossy(&out.stderr));
+            let stdout = String::from_utf8_lossy(&out.stdout);
+            assert!(
+                stdout.contains("ok") && stdout.contains("[estimator]"),
+                "prints resolved parameters: {stdout}"
+            );
+            n += 1;
+        }
+    }
+    assert!(n >= 5, "found {n} scenarios");
+}
+
+#[test]
+fn unknown_key() {
+    let (ok, err, path) = check_text("unknown", &GOOD.replace("gain = 0.1", "gain = 0.1\nspeeed = 3"));
+    assert!(!ok);
+    assert_one_clear_line(&err, &path, "fleet.speeed");
+    assert!(err.contains("expected one of"), "says what is allowed: {err}");
+}
+
+#[test]
+fn wrong_type() {
+    let (ok, err, path) = check_text("type", &GOOD.replace("speed = 5.0", "speed = \"fast\""));
+    assert!(!ok);
+    assert_one_clear_line(&err, &path, "fleet.speed");
+    assert!(err.contains("expected f64") || err.contains("invalid type"), "{err}");
+}
+
+#[test]
+fn negative_robots() {
+    let (ok, err, path) = check_text("negative", &GOOD.replace("robots = 3", "robots = -3"));
+    assert!(!ok);
+    assert_one_clear_line(&err, &path, "fleet.robots");
+    assert!(err.contains("between 1 and 1000"), "{err}");
+}
+
+#[test]
+fn not_toml() {
+    let (ok, err, path) = check_text("nottoml", "this is { not toml\n");
+    assert!(!ok);
+    assert_one_clear_line(&err, &path, "line 1");
+}
+
+#[test]
+fn missing_scenario_file() {
+    let out = bin().args(["run", "/nonexistent/none.toml", "--quiet"]).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim(), "error: /nonexistent/none.toml: file not found");
+}
+
+fn recorded_scenario(csv_name: &str) -> String {
+    GOOD.replace("kind = \"analytic-paper\"", &format!("kind = \"recorded\"\nfile = \"{csv_name}\""))
+}
+
+#[test]
+fn missing_recorded_file() {
+    let dir = common::tempdir("missing-rec");
+    let path = dir.join("s.toml");
+    std::fs::write(&path, recorded_scenario("nope.csv")).unwrap();
+    let out = bin().arg("run").arg(&path).arg("--quiet").current_dir(&dir).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("nope.csv") && err.contains("file not found"), "{err}");
+}
+
+#[test]
+fn nan_in_contour_csv() {
+    let dir = common::tempdir("nan");
+    std::fs::write(dir.join("c.csv"), "t,x,y\n0,0,0\n0,1,0\n0,1,nan\n").unwrap();
+    let path = dir.join("s.toml");
+    std::fs::write(&path, recorded_scenario("c.csv")).unwrap();
+    let out = bin().arg("run").arg(&path).arg("--quiet").current_dir(&dir).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("c.csv: line 4, column y: must be a finite number (got nan)"), "{err}");
+}
+
+#[test]
+fn impossible_overrides_are_rejected() {
+    let path = common::repo().join("scenarios/paper-analytic.toml");
+    let out = bin().arg("run").arg(&path).args(["--robots", "0", "--quiet"]).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("fleet.robots: must be an integer between 1 and 1000 (got 0)"), "{err}");
+}
+
+#[test]
+fn fit_command_reads_samples_and_reports_bad_lines() {
+    let dir = common::tempdir("fit");
+    // A circle of radius 3 + 0.1 t, sampled at many (t, s).
+    let mut csv = String::from("t,s,x,y,robot\n");
+    for k in 0..400 {
+        let t = k as f64 * 0.5;
+        let s = (k as f64 * 0.137) % 1.0;
+        let r = 3.0 + 0.1 * t;
+        let a = std::f64::consts::TAU * s;
+        csv.push_str(&format!("{t},{s},{},{},{}\n", r * a.cos(), r * a.sin(), k % 3));
+    }
+    std::fs::write(dir.join("s.csv"), &csv).unwrap();
+    let out = bin()
+        .arg("fit")
+        .arg(dir.join("s.csv"))
+        .args(["--fourier", "2", "--poly", "1", "--at", "50", "--points", "8"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let rows: Vec<&str> = text.lines().collect();
+    assert_eq!(rows[0], "s,x,y,sigma");
+    assert_eq!(rows.len(), 9);
+    for (j, row) in rows[1..].iter().enumerate() {
+        let v: Vec<f64> = row.split(',').map(|x| x.parse().unwrap()).collect();
+        assert!((v[0] - j as f64 / 8.0).abs() < 1e-12);
+        let a = std::f64::consts::TAU * v[0];
+        assert!((v[1] - 8.0 * a.cos()).abs() < 1e-9 && (v[2] - 8.0 * a.sin()).abs() < 1e-9, "{row}");
+    }
+    std::fs::write(dir.join("bad.csv"), "t,s,x,y\n0,0,1,1\n1,0.5,oops,1\n").unwrap();
+    let out = bin().arg("fit").arg(dir.join("bad.csv")).args(["--at", "0"]).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("line 3, column x: `oops` is not a number"), "{err}");
+}

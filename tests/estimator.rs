@@ -1,0 +1,214 @@
+//! The estimator against independent references: batch least squares by SVD, an
+//! exactly representable curve, and the order-independence of ring fusion.
+
+use boundary_fleet::comms::RingNetwork;
+use boundary_fleet::estimation::fusion::fuse;
+use boundary_fleet::estimation::rls::Rls;
+use boundary_fleet::estimation::window::RobotWindow;
+use boundary_fleet::estimation::{Basis, Information, Sample, TimeScaling, batch};
+use boundary_fleet::geometry::DVec2;
+use boundary_fleet::metrics::delta;
+use proptest::prelude::*;
+use std::f64::consts::TAU;
+
+/// A non-trivial moving boundary: an off-centre, wobbling, growing loop.
+fn wobbly(t: f64, s: f64) -> DVec2 {
+    let a = TAU * s;
+    let r = 20.0 + 0.05 * t + 3.0 * (2.0 * a).cos() + 1.5 * (5.0 * a + 0.01 * t).sin();
+    DVec2::new(r * a.cos() + 0.02 * t, 0.8 * r * a.sin())
+}
+
+fn samples(n: usize, t0: f64) -> Vec<Sample> {
+    (0..n)
+        .map(|k| {
+            let t = t0 + k as f64 * 0.7;
+            let s = (k as f64 * 0.618_034) % 1.0 + (k / 50) as f64;
+            Sample { t, s, p: wobbly(t, s) }
+        })
+        .collect()
+}
+
+fn rel_diff(a: &nalgebra::DMatrix<f64>, b: &nalgebra::DMatrix<f64>) -> f64 {
+    (a - b).norm() / b.norm()
+}
+
+#[test]
+fn batch_rls_and_ring_fusion_agree_to_1e_9() {
+    // t in the thousands of seconds: the internal time scaling must keep N = 2 conditioned.
+    let data = samples(900, 4000.0);
+    let time = TimeScaling::covering(data.iter().map(|s| s.t));
+    let basis = Basis::new(10, 2, time);
+    let reference = batch::fit(&basis, &data, None).unwrap();
+
+    let mut rls = Rls::new(basis, 1.0);
+    for s in &data {
+        rls.update(s);
+    }
+    assert!(rel_diff(rls.coefficients().unwrap(), reference.coefficients()) < 1e-9);
+
+    // Three robots each hold a third; their windows are large enough to keep everything.
+    let mut windows: Vec<RobotWindow> = (0..3).map(|_| RobotWindow::new(1000, 1.0, basis)).collect();
+    for (k, s) in data.iter().enumerate() {
+        windows[k % 3].push(*s);
+    }
+    let mut ring = RingNetwork::new(3, 0.0, 1);
+    let fused = fuse(1, &mut ring, |r| windows[r].information(), basis.dim()).solve(&basis).unwrap();
+    assert!(rel_diff(fused.coefficients(), reference.coefficients()) < 1e-9);
+    // Three hops, each a fixed-size message.
+    assert_eq!(ring.traffic().messages, 3);
+    assert_eq!(ring.traffic().bytes as usize, 3 * Information::message_bytes(basis.dim()));
+}
+
+#[test]
+fn message_size_does_not_depend_on_window_or_fleet() {
+    let b = Basis::new(10, 2, TimeScaling::IDENTITY);
+    // D = 63: upper triangle (2016) + q (126) + Σ|y|² + count = 2144 doubles.
+    assert_eq!(Information::message_bytes(b.dim()), 2144 * 8);
+    for n in [2, 5, 9] {
+        let info = Information::zeros(b.dim());
+        let mut ring = RingNetwork::new(n, 0.0, 1);
+        fuse(0, &mut ring, |_| &info, b.dim());
+        assert_eq!(ring.traffic().bytes as usize, n * Information::message_bytes(b.dim()));
+    }
+}
+
+#[test]
+fn sliding_window_with_forgetting_matches_weighted_batch() {
+    let data = samples(500, 100.0);
+    let basis = Basis::new(4, 2, TimeScaling::covering(data.iter().map(|s| s.t)));
+    let lambda = 0.995;
+    let mut w = RobotWindow::new(200, lambda, basis);
+    for s in &data {
+        w.push(*s);
+    }
+    let kept: Vec<Sample> = w.samples().copied().collect();
+    assert_eq!(kept.len(), 200);
+    assert_eq!(kept[0], data[300]);
+    let weights = w.weights();
+    let reference = batch::fit(&basis, &kept, Some(&weights)).unwrap();
+    let fit = w.information().solve(&basis).unwrap();
+    assert!(rel_diff(fit.coefficients(), reference.coefficients()) < 1e-9);
+    // A rebuilt window gives the same pair as the up/down-dated one.
+    let mut rebuilt = RobotWindow::new(200, lambda, basis);
+    for s in &kept {
+        rebuilt.push(*s);
+    }
+    assert!(rel_diff(&rebuilt.information().p, &w.information().p) < 1e-9);
+}
+
+#[test]
+fn recursive_fit_with_forgetting_matches_weighted_batch() {
+    let data = samples(400, 0.0);
+    let basis = Basis::new(3, 1, TimeScaling::covering(data.iter().map(|s| s.t)));
+    let lambda = 0.99;
+    let mut rls = Rls::new(basis, lambda);
+    for s in &data {
+        rls.update(s);
+    }
+    let n = data.len();
+    let weights: Vec<f64> = (0..n).map(|i| lambda.powi((n - 1 - i) as i32)).collect();
+    let reference = batch::fit(&basis, &data, Some(&weights)).unwrap();
+    assert!(rel_diff(rls.coefficients().unwrap(), reference.coefficients()) < 1e-9);
+}
+
+#[test]
+fn growing_circle_is_recovered_exactly() {
+    // r(t) = 10 + 0.5 t: exactly γ = [(10 + 0.5t) cos 2πs, (10 + 0.5t) sin 2πs], N = 1, M = 1.
+    let circle =
+        |t: f64, s: f64| DVec2::new((10.0 + 0.5 * t) * (TAU * s).cos(), (10.0 + 0.5 * t) * (TAU * s).sin());
+    let data: Vec<Sample> = (0..300)
+        .map(|k| {
+            let t = 1000.0 + k as f64 * 0.3;
+            let s = k as f64 * 0.123;
+            Sample { t, s, p: circle(t, s) }
+        })
+        .collect();
+    for (m, n) in [(1, 1), (10, 2)] {
+        let basis = Basis::new(m, n, TimeScaling::covering(data.iter().map(|s| s.t)));
+        let fit = batch::fit(&basis, &data, None).unwrap();
+        for &t in &[1000.0, 1050.0, 1089.7, 1200.0] {
+            for j in 0..20 {
+                let s = j as f64 / 20.0;
+                let err = (fit.point(t, s) - circle(t, s)).length();
+                assert!(err < 1e-9 * (10.0 + 0.5 * t), "M={m} N={n} t={t} s={s}: {err}");
+            }
+        }
+        // Residuals at rounding level, relative to the radius (about 550 m here).
+        assert!(fit.sigma() < 1e-9 * 550.0, "M={m} N={n}: sigma {}", fit.sigma());
+    }
+}
+
+#[test]
+fn static_circle_fit_has_tiny_delta() {
+    let data: Vec<Sample> = (0..600)
+        .map(|k| {
+            let s = k as f64 / 600.0;
+            Sample { t: k as f64, s, p: DVec2::new(30.0 * (TAU * s).cos(), 30.0 * (TAU * s).sin()) }
+        })
+        .collect();
+    let basis = Basis::new(10, 0, TimeScaling::covering(data.iter().map(|s| s.t)));
+    let fit = batch::fit(&basis, &data, None).unwrap();
+    let truth: Vec<DVec2> = (0..2000)
+        .map(|k| 30.0 * DVec2::new((TAU * k as f64 / 2000.0).cos(), (TAU * k as f64 / 2000.0).sin()))
+        .collect();
+    let d = delta(&truth, &fit.curve(0.0, 400));
+    assert!(d < 1e-3, "{d}");
+}
+
+#[test]
+fn too_few_samples_is_a_typed_error_not_nan() {
+    let data = samples(10, 0.0);
+    let basis = Basis::new(10, 2, TimeScaling::IDENTITY);
+    assert!(matches!(
+        batch::fit(&basis, &data, None),
+        Err(boundary_fleet::estimation::FitError::TooFewSamples { .. })
+    ));
+    let mut w = RobotWindow::new(100, 1.0, basis);
+    for s in &data {
+        w.push(*s);
+    }
+    assert!(w.information().solve(&basis).is_err());
+    // All samples at one s: rank-deficient.
+    let same: Vec<Sample> =
+        (0..100).map(|k| Sample { t: k as f64, s: 0.25, p: DVec2::new(1.0, 2.0) }).collect();
+    assert!(batch::fit(&basis, &same, None).is_err());
+}
+
+#[test]
+fn predictive_sigma_grows_away_from_the_data() {
+    let mut data = samples(600, 0.0);
+    for (k, s) in data.iter_mut().enumerate() {
+        s.p += DVec2::new(((k * 7919) % 13) as f64 * 0.01 - 0.06, ((k * 104729) % 11) as f64 * 0.01 - 0.05);
+    }
+    let basis = Basis::new(4, 2, TimeScaling::covering(data.iter().map(|s| s.t)));
+    let fit = batch::fit(&basis, &data, None).unwrap();
+    let inside = fit.predictive_sigma(200.0, 0.3);
+    let future = fit.predictive_sigma(800.0, 0.3);
+    assert!(inside > 0.0 && inside.is_finite());
+    assert!(future > 5.0 * inside, "{inside} {future}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+    /// Ring fusion gives the same result whatever the order of samples and robots.
+    #[test]
+    fn fusion_is_order_independent(seed in 0u64..1000, robots in 2usize..7, requester in 0usize..7) {
+        let data = samples(400, 10.0);
+        let basis = Basis::new(4, 2, TimeScaling::covering(data.iter().map(|s| s.t)));
+        let reference = batch::fit(&basis, &data, None).unwrap();
+        // Deterministic shuffle from the seed, then deal to robots.
+        let mut order: Vec<usize> = (0..data.len()).collect();
+        let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        for i in (1..order.len()).rev() {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            order.swap(i, (x >> 33) as usize % (i + 1));
+        }
+        let mut windows: Vec<RobotWindow> = (0..robots).map(|_| RobotWindow::new(1000, 1.0, basis)).collect();
+        for (k, &i) in order.iter().enumerate() {
+            windows[(k + seed as usize) % robots].push(data[i]);
+        }
+        let mut ring = RingNetwork::new(robots, 0.0, seed);
+        let fused = fuse(requester % robots, &mut ring, |r| windows[r].information(), basis.dim()).solve(&basis).unwrap();
+        prop_assert!(rel_diff(fused.coefficients(), reference.coefficients()) < 1e-9);
+    }
+}

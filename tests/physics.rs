@@ -1,0 +1,138 @@
+//! Boats with physics: tracking a boundary, surviving faults, and the paper's
+//! real-boat results on the shipped scenarios.
+
+mod common;
+
+use boundary_fleet::runner::MetricRow;
+
+/// A static circle of radius 20 m (an advected patch in still water).
+fn circle_scenario(extra: &str) -> String {
+    format!(
+        r#"
+name = "circle"
+duration = 300.0
+dt = 0.05
+sample_period = 1.0
+seed = 1
+[boundary]
+kind = "advected"
+center = [0.0, 0.0]
+radius = 20.0
+cell_size = 100.0
+strength = 0.0
+[fleet]
+robots = 1
+mode = "physics"
+speed = 1.0
+gain = 0.0
+start = [[25.0, 0.0]]
+[boat]
+preset = "heron"
+[sensing]
+bow_offset = 1.5
+[estimator]
+fourier = 4
+poly = 0
+window = 100
+{extra}
+"#
+    )
+}
+
+fn mean_tracking(rows: &[MetricRow], from: f64) -> f64 {
+    let v: Vec<f64> =
+        rows.iter().filter(|r| r.t >= from).flat_map(|r| r.tracking_error.iter().copied()).collect();
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+#[test]
+fn heron_reaches_a_circle_and_circulates_counter_clockwise() {
+    let s = common::scenario_from(&circle_scenario(""));
+    let out = common::run_with_history(&s);
+    // It starts 5 m outside and reaches the edge.
+    assert!((out.history[0].tracking_error[0] - 5.0).abs() < 1e-6);
+    let reached = out.history.iter().find(|r| r.tracking_error[0] < 0.5).expect("reaches the boundary").t;
+    assert!(reached < 60.0, "reached at {reached}");
+    // Bound: mean |distance| over the 300 s below 1.0 m (hull 1.35 m, sensor 1.5 m ahead).
+    let mean = mean_tracking(&out.history, 0.0);
+    assert!(mean < 1.0, "mean tracking error {mean:.3} m");
+    // Counter-clockwise: the enclosure happened, which needs a closed CCW loop, and the
+    // summary counted a lap's worth of samples.
+    assert!(out.summary.enclosed_at_s.is_some());
+}
+
+#[test]
+fn tracking_survives_gps_outage_stuck_thruster_and_strong_current() {
+    let top = boundary_fleet::boats::hull::BoatParams::heron().top_speed();
+    let faults = format!(
+        r#"
+[[faults.gps_outage]]
+robot = 0
+at = 100.0
+duration = 5.0
+[[faults.thruster_stuck]]
+robot = 0
+side = "port"
+at = 150.0
+duration = 30.0
+[[faults.current]]
+at = 200.0
+duration = 100.0
+velocity = [{:.3}, 0.0]
+"#,
+        top / 3.0
+    );
+    let s = common::scenario_from(&circle_scenario(&faults));
+    let out = common::run_with_history(&s);
+    let texts: Vec<&str> = out.events.iter().map(|e| e.1.as_str()).collect();
+    assert!(texts.iter().any(|t| t.contains("GPS outage begins")));
+    assert!(texts.iter().any(|t| t.contains("stuck")));
+    // Never diverges: every boat stays within a few metres through every fault.
+    let worst = out
+        .history
+        .iter()
+        .filter(|r| r.t > 60.0)
+        .flat_map(|r| r.tracking_error.iter().copied())
+        .fold(0.0, f64::max);
+    assert!(worst < 8.0, "worst tracking error {worst:.2} m");
+    assert!(
+        mean_tracking(&out.history, 200.0) < 3.0,
+        "current phase mean {:.2}",
+        mean_tracking(&out.history, 200.0)
+    );
+}
+
+fn after_first_full_window(rows: &[MetricRow]) -> Vec<&MetricRow> {
+    let start = rows.iter().position(|r| r.windows_full && r.delta.is_some()).expect("windows fill");
+    rows[start..].iter().collect()
+}
+
+/// Paper Fig. 11 (δ generally under 13 %) and Sec. 6.2 (the polygon baseline is worse).
+#[test]
+fn advected_dye_estimate_stays_under_13_percent_and_beats_the_baseline() {
+    let s = common::scenario("advected-dye");
+    let out = common::run_with_history(&s);
+    let rows = after_first_full_window(&out.history);
+    assert!(rows.len() > 100);
+    let worst = rows.iter().filter_map(|r| r.delta).fold(0.0, f64::max);
+    assert!(worst < 0.13, "worst δ {worst:.3}");
+    let mean = |f: fn(&MetricRow) -> Option<f64>| {
+        let v: Vec<f64> = rows.iter().filter_map(|r| f(r)).collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let est = mean(|r| r.delta);
+    let base = mean(|r| r.baseline_delta);
+    assert!(est < base, "estimate {est:.3} vs baseline {base:.3}");
+}
+
+#[test]
+fn recorded_dye_estimate_beats_the_baseline() {
+    let s = common::scenario("recorded-dye");
+    let out = common::run_with_history(&s);
+    let rows = after_first_full_window(&out.history);
+    let est: Vec<f64> = rows.iter().filter_map(|r| r.delta).collect();
+    let base: Vec<f64> = rows.iter().filter_map(|r| r.baseline_delta).collect();
+    let (e, b) = (est.iter().sum::<f64>() / est.len() as f64, base.iter().sum::<f64>() / base.len() as f64);
+    assert!(e < 0.13, "mean δ {e:.3}");
+    assert!(e < b, "estimate {e:.3} vs baseline {b:.3}");
+}
