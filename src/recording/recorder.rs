@@ -101,6 +101,10 @@ impl Recorder {
             .map_err(err)?;
         rec.set_log_time_enabled(false);
         rec.set_log_tick_enabled(false);
+        // The simulation is y-up; Rerun's 2D views are y-down. Mirror the world once, so
+        // the map looks as plotted and counter-clockwise stays counter-clockwise, while
+        // hovered coordinates stay the simulation's own.
+        rec.log_static("world", &rerun::Transform3D::from_scale((1.0, -1.0, 1.0))).map_err(err)?;
         Ok(Self { rec })
     }
 
@@ -116,7 +120,7 @@ impl Recorder {
         self.log(
             ent::TRUE_BOUNDARY,
             &LineStrips2D::new([closed(poly)])
-                .with_colors([Color::from_rgb(20, 20, 20)])
+                .with_colors([Color::from_rgb(235, 235, 235)])
                 .with_radii([Radius::new_ui_points(1.5)]),
         )
     }
@@ -237,7 +241,8 @@ impl Recorder {
             ent::FLOW,
             &Arrows2D::from_vectors(xy(&vectors))
                 .with_origins(xy(&origins))
-                .with_colors([Color::from_unmultiplied_rgba(90, 160, 220, 140)]),
+                .with_colors([Color::from_unmultiplied_rgba(90, 160, 220, 70)])
+                .with_radii([Radius::new_ui_points(0.5)]),
         )
     }
 

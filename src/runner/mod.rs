@@ -669,7 +669,7 @@ fn flow_grid(s: &Scenario, poly: &[DVec2], poses: &[(DVec2, f64)]) -> Option<Vec
 /// Flow arrows are drawn as the distance the water moves in this many seconds.
 fn grid_arrow_scale(s: &Scenario) -> f64 {
     match &s.boundary {
-        BoundaryConfig::Advected { cell_size, strength, .. } if *strength > 0.0 => 0.3 * cell_size / strength,
+        BoundaryConfig::Advected { cell_size, strength, .. } if *strength > 0.0 => 0.12 * cell_size / strength,
         _ => 1.0,
     }
 }
