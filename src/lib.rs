@@ -23,3 +23,4 @@ pub mod recording;
 pub mod runner;
 pub mod sampling;
 pub mod scenario;
+pub mod sweep;

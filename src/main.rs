@@ -74,6 +74,35 @@ enum Command {
     },
     /// List the entities and message count of a recording.
     Inspect { rrd: PathBuf },
+    /// Run a scenario over robot counts, seeds and --set values, in parallel.
+    Sweep {
+        scenario: PathBuf,
+        /// Robot counts, e.g. 3,5,7,9 (default: the scenario's).
+        #[arg(long)]
+        robots: Option<String>,
+        /// Seeds: a range 0..8 (eight seeds) or a list 1,2,3 (default: the scenario's).
+        #[arg(long)]
+        seeds: Option<String>,
+        /// key=value or key=v1,v2,... with a dotted scenario key, e.g. estimator.poly=0,1,2.
+        #[arg(long = "set")]
+        sets: Vec<String>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Run only the i-th of N slices (1-based), e.g. --shard 2/4.
+        #[arg(long)]
+        shard: Option<String>,
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Combine sweep shard directories into one.
+    Merge {
+        dirs: Vec<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -137,6 +166,43 @@ fn dispatch(cmd: Command) -> Result<(), String> {
         }
         Command::Fit { samples, fourier, poly, at, points, out } => {
             fit(&samples, fourier, poly, at, points, out.as_deref())
+        }
+        Command::Sweep { scenario, robots, seeds, sets, jobs, shard, out, quiet } => {
+            use boundary_fleet::sweep;
+            let base = Scenario::load(&scenario).map_err(|e| e.to_string())?;
+            let robots = match robots {
+                Some(r) => sweep::parse_list("--robots", &r).map_err(|e| e.to_string())?,
+                None => vec![base.fleet.robots],
+            };
+            let seeds = match seeds {
+                Some(s) => sweep::parse_seeds(&s).map_err(|e| e.to_string())?,
+                None => vec![base.seed],
+            };
+            let sets = sets
+                .iter()
+                .map(|s| sweep::parse_set(s))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| e.to_string())?;
+            let shard = shard.map(|s| sweep::parse_shard(&s)).transpose().map_err(|e| e.to_string())?;
+            if jobs == Some(0) {
+                return Err(InputError::arg("--jobs", "must be at least 1").to_string());
+            }
+            let plan = sweep::Plan::new(&scenario, robots, seeds, sets, shard).map_err(|e| e.to_string())?;
+            let progress = !quiet && std::io::stderr().is_terminal();
+            let results = sweep::run_plan(&plan, &out, jobs, progress)?;
+            let failed = results.iter().filter(|r| r.error.is_some()).count();
+            println!(
+                "{} runs ({} failed) written to {}",
+                results.len(),
+                failed,
+                out.join("results.csv").display()
+            );
+            Ok(())
+        }
+        Command::Merge { dirs, out } => {
+            let n = boundary_fleet::sweep::merge(&dirs, &out)?;
+            println!("{n} runs merged into {}", out.join("results.csv").display());
+            Ok(())
         }
         Command::Inspect { rrd } => {
             let c = read_rrd(&rrd)?;

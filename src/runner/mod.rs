@@ -71,6 +71,8 @@ pub struct RunOutput {
     pub summary: Summary,
     pub history: Vec<MetricRow>,
     pub events: Vec<(f64, String)>,
+    /// The samples in the ring's windows when the run ended (the final dataset).
+    pub final_samples: Vec<crate::estimation::Sample>,
 }
 
 /// Apply command-line overrides and re-validate.
@@ -610,7 +612,8 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
         active_robots: active.iter().filter(|a| **a).count(),
         stopped_early,
     };
-    Ok(RunOutput { summary, history, events })
+    let final_samples = estimator.samples(&ring).copied().collect();
+    Ok(RunOutput { summary, history, events, final_samples })
 }
 
 /// The history as CSV: one row per recording tick; per-robot columns hold the mean over robots.
@@ -669,7 +672,9 @@ fn flow_grid(s: &Scenario, poly: &[DVec2], poses: &[(DVec2, f64)]) -> Option<Vec
 /// Flow arrows are drawn as the distance the water moves in this many seconds.
 fn grid_arrow_scale(s: &Scenario) -> f64 {
     match &s.boundary {
-        BoundaryConfig::Advected { cell_size, strength, .. } if *strength > 0.0 => 0.12 * cell_size / strength,
+        BoundaryConfig::Advected { cell_size, strength, .. } if *strength > 0.0 => {
+            0.12 * cell_size / strength
+        }
         _ => 1.0,
     }
 }

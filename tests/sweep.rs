@@ -1,0 +1,100 @@
+//! Sweeps: rows per run, failed runs as rows, and shards that merge into the whole.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use boundary_fleet::sweep::{WALL_COLUMNS, read_results};
+
+fn sweep(out: &Path, extra: &[&str]) {
+    let status = Command::new(env!("CARGO_BIN_EXE_boundary-fleet"))
+        .arg("sweep")
+        .arg(common::repo().join("scenarios/paper-analytic.toml"))
+        .args(["--robots", "3,5", "--seeds", "0..2", "--set", "duration=200", "--quiet", "--out"])
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+}
+
+/// Results without the machine-dependent columns.
+fn comparable(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let (header, rows) = read_results(&dir.join("results.csv")).unwrap();
+    let keep: Vec<usize> =
+        (0..header.len()).filter(|&i| !WALL_COLUMNS.contains(&header[i].as_str())).collect();
+    let pick = |r: &Vec<String>| keep.iter().map(|&i| r[i].clone()).collect::<Vec<_>>();
+    (pick(&header), rows.iter().map(pick).collect())
+}
+
+#[test]
+fn two_robot_counts_by_two_seeds_give_four_sane_rows_and_plots() {
+    let dir = common::tempdir("sweep-all");
+    sweep(&dir, &[]);
+    let (header, rows) = read_results(&dir.join("results.csv")).unwrap();
+    assert_eq!(rows.len(), 4);
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    let robots: Vec<&str> = rows.iter().map(|r| r[col("robots")].as_str()).collect();
+    assert_eq!(robots, ["3", "3", "5", "5"]);
+    for r in &rows {
+        assert_eq!(r[col("status")], "ok");
+        let d: f64 = r[col("delta_mean")].parse().unwrap();
+        assert!(d > 0.0 && d < 0.06, "δ mean {d}");
+        let enclosed: f64 = r[col("enclosed_at_s")].parse().unwrap();
+        assert!(enclosed > 0.0 && enclosed < 60.0);
+        assert!(r[col("ring_messages")].parse::<u64>().unwrap() > 0);
+    }
+    for plot in
+        ["delta_over_time.svg", "forecast_by_poly.svg", "delta_vs_samples.svg", "estimator_vs_baseline.svg"]
+    {
+        let svg = std::fs::read_to_string(dir.join(plot)).unwrap();
+        assert!(svg.contains("<svg") && svg.contains("δ"), "{plot} has labels");
+    }
+}
+
+#[test]
+fn shards_merge_into_the_unsharded_sweep() {
+    let whole = common::tempdir("sweep-whole");
+    sweep(&whole, &[]);
+    let a = common::tempdir("sweep-a");
+    let b = common::tempdir("sweep-b");
+    sweep(&a, &["--shard", "1/2"]);
+    sweep(&b, &["--shard", "2/2"]);
+    assert_eq!(read_results(&a.join("results.csv")).unwrap().1.len(), 2);
+    let merged = common::tempdir("sweep-merged");
+    let out = Command::new(env!("CARGO_BIN_EXE_boundary-fleet"))
+        .arg("merge")
+        .arg(&b)
+        .arg(&a)
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(comparable(&merged), comparable(&whole));
+    assert!(merged.join("forecast_by_poly.svg").exists());
+}
+
+#[test]
+fn a_failed_run_is_a_row_with_its_error() {
+    let dir = common::tempdir("sweep-fail");
+    let out = Command::new(env!("CARGO_BIN_EXE_boundary-fleet"))
+        .arg("sweep")
+        .arg(common::repo().join("scenarios/paper-analytic.toml"))
+        .args(["--robots", "3", "--set", "duration=100", "--set", "fleet.speed=-1,20", "--quiet", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (header, rows) = read_results(&dir.join("results.csv")).unwrap();
+    assert_eq!(rows.len(), 2);
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    assert_eq!(rows[0][col("status")], "error");
+    assert!(
+        rows[0][col("error")].contains("fleet.speed: must be a positive number (got -1)"),
+        "{:?}",
+        rows[0]
+    );
+    assert_eq!(rows[1][col("status")], "ok");
+}
