@@ -91,12 +91,12 @@ impl CurveFit {
     }
 
     /// σ √(hᵀP⁻¹h) at (t, s); 0 when the fit carries no factor.
+    /// With P = LLᵀ, hᵀP⁻¹h = ‖L⁻¹h‖², one triangular solve.
     pub fn predictive_sigma(&self, t: f64, s: f64) -> f64 {
         let Some(ch) = &self.factor else { return 0.0 };
-        let h = DVector::from_vec(self.basis.eval_vec(t, s));
-        let mut v = h.clone();
-        ch.solve_mut(&mut v);
-        self.sigma * h.dot(&v).max(0.0).sqrt()
+        let mut v = DVector::from_vec(self.basis.eval_vec(t, s));
+        ch.l_dirty().solve_lower_triangular_mut(&mut v);
+        self.sigma * v.norm()
     }
 
     /// K points with their predictive σ.

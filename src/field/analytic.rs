@@ -12,7 +12,7 @@ use super::BoundaryField;
 use crate::geometry::DVec2;
 
 /// Vertices used for `polygon(t)`; exact γ is available through [`Self::gamma`].
-pub const POLYGON_POINTS: usize = 1024;
+pub const POLYGON_POINTS: usize = 512;
 
 #[derive(Debug, Clone)]
 pub struct AnalyticPaperField {

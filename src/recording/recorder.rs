@@ -71,8 +71,31 @@ fn closed(points: &[DVec2]) -> Vec<[f32; 2]> {
 
 pub type RecordResult<T> = Result<T, String>;
 
+/// Longest wait for the sinks at the end of a run.
+pub const FLUSH_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(20);
+
 fn err(e: impl std::fmt::Display) -> String {
     format!("recording: {e}")
+}
+
+/// Fail unless something accepts TCP connections at the URL's host and port.
+fn check_reachable(url: &str) -> RecordResult<()> {
+    use std::net::{TcpStream, ToSocketAddrs};
+    let rest = url.split_once("://").map_or(url, |(_, r)| r);
+    let authority = rest.split('/').next().unwrap_or(rest);
+    let addrs: Vec<_> = authority
+        .to_socket_addrs()
+        .map_err(|e| format!("--connect: cannot resolve `{authority}` in `{url}`: {e}"))?
+        .collect();
+    let reachable =
+        addrs.iter().any(|a| TcpStream::connect_timeout(a, std::time::Duration::from_secs(2)).is_ok());
+    if reachable {
+        Ok(())
+    } else {
+        Err(format!(
+            "--connect: no Rerun viewer is listening at {authority}; start one with `rerun`, or use --spawn"
+        ))
+    }
 }
 
 impl Recorder {
@@ -92,6 +115,9 @@ impl Recorder {
         }
         if let Some(url) = &sinks.connect {
             let uri = url.parse().map_err(|e| format!("--connect: `{url}` is not a Rerun gRPC URL: {e}"))?;
+            // A gRPC sink with nobody listening blocks the run once its queue fills, so
+            // check that a viewer is there first.
+            check_reachable(url)?;
             list.push(Box::new(GrpcSink::new(uri)));
         }
         let rec = RecordingStreamBuilder::new(application)
@@ -256,9 +282,11 @@ impl Recorder {
     }
 
     /// Flush everything; the file sink writes its footer when the stream closes.
+    /// A viewer that cannot be reached fails the flush after at most [`FLUSH_TIMEOUT`].
     pub fn finish(self) -> RecordResult<()> {
-        self.rec.flush_blocking().map_err(err)?;
+        let flushed = self.rec.flush_with_timeout(FLUSH_TIMEOUT);
+        self.rec.disconnect();
         drop(self.rec);
-        Ok(())
+        flushed.map_err(|e| format!("recording: could not deliver everything (is the viewer running?): {e}"))
     }
 }

@@ -410,16 +410,17 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
         // Estimation, metrics and recording.
         if k % record_every == 0 {
             let truth = field.polygon(t);
-            let truth_contour = Contour::new(truth.clone());
-            let track: Vec<f64> = (0..n)
-                .filter(|&i| active[i])
-                .map(|i| truth_contour.signed_distance(fleet.state(i).position).0.abs())
+            // Per boat, |distance| to the true boundary (None for boats out of the water).
+            let distance: Vec<Option<f64>> = (0..n)
+                .map(|i| active[i].then(|| distance_to_polygon(fleet.state(i).position, &truth)))
                 .collect();
+            let track: Vec<f64> = distance.iter().flatten().copied().collect();
             let lost_limit = 0.5 * perimeter(&truth);
-            for i in (0..n).filter(|&i| active[i]) {
-                let d = truth_contour.signed_distance(fleet.state(i).position).0.abs();
-                if d > lost_limit {
-                    return Err(RunError::BoatLost { robot: i, t, distance: d });
+            for (i, d) in distance.iter().enumerate() {
+                if let Some(d) = *d {
+                    if d > lost_limit {
+                        return Err(RunError::BoatLost { robot: i, t, distance: d });
+                    }
                 }
             }
             let members = ring.members().to_vec();
@@ -511,7 +512,7 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
                             thrusters: [(pp, th.port / tmax), (sp, th.starboard / tmax)],
                             path: trails[i].iter().copied().collect(),
                             piecewise: sampler.path(i).collect(),
-                            tracking_error: truth_contour.signed_distance(st.position).0.abs(),
+                            tracking_error: distance[i].unwrap_or(f64::NAN),
                             distribution_error: pos_in_ring.and_then(|k| dist.get(k).copied()),
                         })
                     })
@@ -644,6 +645,16 @@ pub fn history_csv(rows: &[MetricRow]) -> String {
         ));
     }
     out
+}
+
+/// Distance from `p` to the closed polygon's edges (brute force: a few boats against
+/// one polygon per tick is cheaper than building a BVH for it).
+fn distance_to_polygon(p: DVec2, poly: &[DVec2]) -> f64 {
+    let n = poly.len();
+    (0..n)
+        .map(|i| crate::geometry::closest_on_segment(p, poly[i], poly[(i + 1) % n]).0.distance_squared(p))
+        .fold(f64::INFINITY, f64::min)
+        .sqrt()
 }
 
 /// Arrow points for the flow entity: a 12 × 12 grid over the start region (advected kind only).
