@@ -107,32 +107,30 @@ fn after_first_full_window(rows: &[MetricRow]) -> Vec<&MetricRow> {
     rows[start..].iter().collect()
 }
 
-/// Paper Fig. 11 (δ generally under 13 %) and Sec. 6.2 (the polygon baseline is worse).
-#[test]
-fn advected_dye_estimate_stays_under_13_percent_and_beats_the_baseline() {
-    let s = common::scenario("advected-dye");
+/// Paper Fig. 11 (δ "generally under 13 %" for three real boats) and Sec. 6.2 (the
+/// polygon baseline's error is larger), on a shipped physics scenario.
+fn under_13_percent_and_beats_baseline(name: &str) {
+    let s = common::scenario(name);
     let out = common::run_with_history(&s);
     let rows = after_first_full_window(&out.history);
-    assert!(rows.len() > 100);
+    assert!(rows.len() > 100, "{name}: {} evaluations", rows.len());
+    assert!(rows.iter().all(|r| r.delta.is_some()), "{name}: an estimate at every tick");
     let worst = rows.iter().filter_map(|r| r.delta).fold(0.0, f64::max);
-    assert!(worst < 0.13, "worst δ {worst:.3}");
+    assert!(worst < 0.13, "{name}: worst δ {worst:.3}");
     let mean = |f: fn(&MetricRow) -> Option<f64>| {
         let v: Vec<f64> = rows.iter().filter_map(|r| f(r)).collect();
         v.iter().sum::<f64>() / v.len() as f64
     };
-    let est = mean(|r| r.delta);
-    let base = mean(|r| r.baseline_delta);
-    assert!(est < base, "estimate {est:.3} vs baseline {base:.3}");
+    let (est, base) = (mean(|r| r.delta), mean(|r| r.baseline_delta));
+    assert!(est < base, "{name}: estimate {est:.3} vs baseline {base:.3}");
 }
 
 #[test]
-fn recorded_dye_estimate_beats_the_baseline() {
-    let s = common::scenario("recorded-dye");
-    let out = common::run_with_history(&s);
-    let rows = after_first_full_window(&out.history);
-    let est: Vec<f64> = rows.iter().filter_map(|r| r.delta).collect();
-    let base: Vec<f64> = rows.iter().filter_map(|r| r.baseline_delta).collect();
-    let (e, b) = (est.iter().sum::<f64>() / est.len() as f64, base.iter().sum::<f64>() / base.len() as f64);
-    assert!(e < 0.13, "mean δ {e:.3}");
-    assert!(e < b, "estimate {e:.3} vs baseline {b:.3}");
+fn advected_dye_stays_under_13_percent_and_beats_the_baseline() {
+    under_13_percent_and_beats_baseline("advected-dye");
+}
+
+#[test]
+fn recorded_dye_stays_under_13_percent_and_beats_the_baseline() {
+    under_13_percent_and_beats_baseline("recorded-dye");
 }

@@ -195,16 +195,27 @@ impl BoundaryField for RecordedField {
         dense
             .iter()
             .map(|&v| {
+                // A point of frame a has φₐ = 0, so the blended zero level lies within
+                // |φ_b(v)| of it. Newton steps stay inside that disc; if they do not
+                // converge (the two gradients nearly cancel), fall back to moving the
+                // fraction w of the way to frame b's nearest point.
+                let (phi_b, closest_b) = self.contours[b].signed_distance(v);
+                let reach = phi_b.abs() * 1.01 + 1e-12;
                 let mut p = v;
                 for _ in 0..12 {
                     let (phi, g, _) = self.blended(p, t);
                     let g2 = g.length_squared();
-                    if g2 < 1e-12 || phi.abs() < 1e-9 {
+                    if g2 < 1e-12 || phi.abs() < 1e-9 * reach.max(1.0) {
                         break;
                     }
                     p -= g * (phi / g2);
+                    let off = p - v;
+                    if off.length() > reach {
+                        p = v + off.normalize() * reach;
+                    }
                 }
-                p
+                let converged = self.blended(p, t).0.abs() <= 0.05 * reach;
+                if converged { p } else { v.lerp(closest_b, w) }
             })
             .collect()
     }
