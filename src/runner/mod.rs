@@ -254,6 +254,10 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
     let mut active = vec![true; n];
     let mut found = vec![s.fleet.mode == Mode::Kinematic; n];
     let mut first_reading: Vec<Option<bool>> = vec![None; n];
+    // Physics: a boat's sample counts only if its dye sensor crossed the edge recently;
+    // a boat that has not crossed for half a turning circle is off the boundary.
+    let max_crossing_gap = fleet.params().map(|p| std::f64::consts::PI / p.turn_rate);
+    let mut last_crossing: Vec<Option<f64>> = vec![None; n];
     let mut readings: Vec<Option<Reading>> = vec![None; n];
     let mut last_fix: Vec<Option<(f64, DVec2)>> = vec![None; n];
     let mut trails: Vec<VecDeque<DVec2>> = vec![VecDeque::new(); n];
@@ -353,6 +357,9 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
                     Some(first) if first != r.inside && !found[i] => found[i] = true,
                     _ => {}
                 }
+                if readings[i].is_some_and(|prev| prev.inside != r.inside) {
+                    last_crossing[i] = Some(t);
+                }
                 readings[i] = Some(r);
             }
         }
@@ -364,6 +371,11 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
                 let Some(fix) = readings[i].and_then(|r| r.fix) else {
                     continue;
                 };
+                if let Some(gap) = max_crossing_gap {
+                    if last_crossing[i].is_none_or(|tc| t - tc > gap) {
+                        continue;
+                    }
+                }
                 let zdot = match zdot_mode {
                     BoundaryVelocity::Measured => field.normal_velocity(fix, t),
                     BoundaryVelocity::Perpendicular => {
