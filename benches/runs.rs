@@ -46,11 +46,15 @@ fn bench(c: &mut Criterion) {
         g.bench_function(format!("advected-dye n={n} 480 s, recording"), |b| b.iter(|| run_once(&adv, true)));
     }
 
+    // Fleet size: robots share the loop, so they slow down as there are more of them
+    // (the paper's trade-off), keeping about four samples between neighbours. Each
+    // window covers 60 s.
     for n in [3usize, 9, 30, 100] {
         let mut s = scenario("paper-analytic");
         s.fleet.robots = n as i64;
         s.fleet.spread_fraction = 1.0;
-        s.estimator.window = (400 / n).max(12) as i64;
+        s.fleet.speed = (120.0 / n as f64).min(20.0);
+        s.estimator.window = 120;
         s.duration = 200.0;
         let rf = run_once(&s, false);
         println!("scaling paper-analytic 200 s n={n}: {:.3} s wall ({rf:.0}x)", 200.0 / rf);

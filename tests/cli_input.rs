@@ -175,3 +175,13 @@ fn fit_command_reads_samples_and_reports_bad_lines() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("line 3, column x: `oops` is not a number"), "{err}");
 }
+
+#[test]
+fn too_many_robots_for_the_sampling_rate_is_rejected() {
+    let path = common::repo().join("scenarios/paper-analytic.toml");
+    let out = bin().arg("run").arg(&path).args(["--robots", "100", "--quiet"]).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("paper-analytic.toml: fleet.speed: robots move 10.00 m between samples"), "{err}");
+}

@@ -160,6 +160,20 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
     field.advance_to(0.0);
     let poly0 = field.polygon(0.0);
     let contour0 = Contour::new(poly0.clone());
+    // The cut of eq. 5 needs several samples between neighbours.
+    let gap = perimeter(&poly0) / n as f64;
+    let step = s.fleet.speed * s.sample_period;
+    if n > 1 && step > 0.5 * gap {
+        return Err(RunError::Input(InputError::in_file(
+            &s.source,
+            "fleet.speed",
+            format!(
+                "robots move {step:.2} m between samples but are only {gap:.2} m apart on this boundary; \
+                 need speed × sample_period ≤ {:.2} m (lower speed or sample_period, or use fewer robots)",
+                0.5 * gap
+            ),
+        )));
+    }
     let poses = start_poses(s, &poly0, &contour0);
     let mut fleet = match s.fleet.mode {
         Mode::Physics => {
