@@ -34,7 +34,7 @@ pub use summary::Summary;
 pub struct RunOptions {
     pub sinks: Sinks,
     pub progress: bool,
-    /// Keep a per-tick history of the metrics (for sweeps and tests).
+    /// Keep a per-tick history of the metrics and the events (for sweeps and tests).
     pub keep_history: bool,
     /// Set to stop the run early (Ctrl-C); the recording is still finished.
     pub stop: Option<Arc<AtomicBool>>,
@@ -294,6 +294,9 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
     let mut t_end = 0.0;
     let mut speeds = vec![speed; n];
 
+    // Events go to the recording; they are kept in memory only with the history,
+    // so a very long run does not grow.
+    let keep_events = opts.keep_history;
     let log_event = |events: &mut Vec<(f64, String)>,
                      rec: &Option<Recorder>,
                      t: f64,
@@ -304,7 +307,9 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
             r.set_time(t);
             r.event(&text, warn).map_err(rec_err)?;
         }
-        events.push((t, text));
+        if keep_events {
+            events.push((t, text));
+        }
         Ok(())
     };
 
