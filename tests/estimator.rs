@@ -212,3 +212,19 @@ proptest! {
         prop_assert!(rel_diff(fused.coefficients(), reference.coefficients()) < 1e-9);
     }
 }
+
+#[test]
+fn the_curve_does_not_depend_on_the_internal_time_scaling() {
+    let data = samples(800, 2500.0);
+    let a = Basis::new(10, 2, TimeScaling::covering(data.iter().map(|s| s.t)));
+    let b = Basis::new(10, 2, TimeScaling { t_ref: 2000.0, t_scale: 900.0 });
+    let fa = batch::fit(&a, &data, None).unwrap();
+    let fb = batch::fit(&b, &data, None).unwrap();
+    // Different coefficients, the same least-squares curve, at past and future times.
+    assert!(rel_diff(fa.coefficients(), fb.coefficients()) > 1e-3);
+    for &t in &[2500.0, 2780.0, 2900.0] {
+        for (pa, pb) in fa.curve(t, 100).iter().zip(fb.curve(t, 100)) {
+            assert!((*pa - pb).length() < 1e-9 * pa.length(), "t={t}");
+        }
+    }
+}
