@@ -18,6 +18,7 @@ pub const RIDGE: f64 = 1e-10;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Information {
+    /// P; only its lower triangle is maintained (it is symmetric).
     pub p: DMatrix<f64>,
     pub q: DMatrix<f64>,
     /// Σ w |y|².
@@ -43,8 +44,10 @@ impl Information {
             if wh == 0.0 {
                 continue;
             }
+            // Lower triangle only (rows j ≥ i): P is symmetric and the Cholesky
+            // factorization reads no more.
             let col = self.p.column_mut(i);
-            for (pj, hj) in col.into_iter().zip(h) {
+            for (pj, hj) in col.into_iter().skip(i).zip(&h[i..]) {
                 *pj += wh * hj;
             }
             self.q[(i, 0)] += wh * y.x;

@@ -88,7 +88,13 @@ pub fn from_scenario(scenario: &Scenario) -> InputResult<Box<dyn BoundaryField>>
             let initial: Vec<DVec2> = match (center, radius, polygon) {
                 (Some(c), Some(r), _) => advected::circle(DVec2::from(*c), *r, 256),
                 (_, _, Some(p)) => p.iter().map(|v| DVec2::from(*v)).collect(),
-                _ => unreachable!("validated: circle or polygon"),
+                _ => {
+                    return Err(crate::error::InputError::new(
+                        Some(&scenario.source),
+                        Some("boundary.center"),
+                        "give either `center` and `radius` (a circle patch) or `polygon`",
+                    ));
+                }
             };
             let max_seg = max_segment.unwrap_or(crate::geometry::perimeter(&initial) / 256.0);
             Box::new(AdvectedField::new(initial, flow, max_seg, *current_factor))

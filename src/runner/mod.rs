@@ -29,6 +29,9 @@ use crate::scenario::{BoundaryConfig, BoundaryVelocity, Mode, Scenario, Side, St
 use fleet::Fleet;
 pub use summary::Summary;
 
+/// Points of the estimate (and its σ band) drawn in the recording.
+pub const DRAWN_CURVE_POINTS: usize = 160;
+
 /// Options that do not belong in the scenario file.
 #[derive(Clone, Default)]
 pub struct RunOptions {
@@ -121,7 +124,6 @@ fn start_poses(s: &Scenario, poly: &[DVec2], contour: &Contour) -> Vec<(DVec2, f
             })
             .collect(),
         StartConfig::Named(_) => {
-            let total = perimeter(poly);
             let dense = crate::geometry::resample_closed(poly, 4096);
             (0..n)
                 .map(|i| {
@@ -131,7 +133,6 @@ fn start_poses(s: &Scenario, poly: &[DVec2], contour: &Contour) -> Vec<(DVec2, f
                     let tangent = (dense[(k + 1) % dense.len()] - dense[(k + dense.len() - 1) % dense.len()])
                         .normalize_or_zero();
                     let outward = DVec2::new(tangent.y, -tangent.x);
-                    let _ = total;
                     (p + outward * s.fleet.start_outside, tangent.y.atan2(tangent.x))
                 })
                 .collect()
@@ -219,7 +220,7 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
     };
     let cut_radius = 4.0 * speed * s.sample_period + 3.0 * (s.sensing.gps_noise + s.sensing.gps_bias);
     let mut sampler = CooperativeSampler::new(n, cut_radius);
-    let mut ring = RingNetwork::new(n, s.faults.message_loss, s.seed ^ 0x5eed_0f_a11);
+    let mut ring = RingNetwork::new(n, s.faults.message_loss, s.seed ^ 0x5EED_F0A1);
     let est = &s.estimator;
     let window = est.window as usize;
     let mut estimator = FleetEstimator::new(
@@ -486,7 +487,8 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
                     pending_forecasts.push_back((tick + forecast_ticks, fc.clone()));
                     forecast_curve = Some(fc);
                     if recorder.is_some() {
-                        estimate_curve = Some(fit.curve_with_sigma(t, k_pts.min(200)));
+                        // The drawn band needs fewer points than the metrics.
+                        estimate_curve = Some(fit.curve_with_sigma(t, k_pts.min(DRAWN_CURVE_POINTS)));
                     }
                 }
                 let base = last_lap_polygon(estimator.samples(&ring));

@@ -128,7 +128,7 @@ pub fn forecast_experiment(plan: &Plan, out: &Path) -> Result<(), String> {
     let horizon = s.estimator.forecast.max(10.0);
     let (a, b) = (t_first, t_last + 2.0 * horizon);
     let steps = 200;
-    let mut text = format!("t,delta_n0,delta_n1,delta_n2,last_sample_t\n");
+    let mut text = String::from("t,delta_n0,delta_n1,delta_n2,last_sample_t\n");
     for k in 0..=steps {
         let t = a + (b - a) * k as f64 / steps as f64;
         field.advance_to(t);
