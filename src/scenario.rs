@@ -378,6 +378,9 @@ pub struct RecordingConfig {
     /// Seconds of boat path to draw.
     #[serde(default = "default_trail")]
     pub trail: f64,
+    /// Simulated time from which frames and events are recorded, s.
+    #[serde(default)]
+    pub start: f64,
 }
 
 fn default_record_rate() -> f64 {
@@ -389,7 +392,7 @@ fn default_trail() -> f64 {
 
 impl Default for RecordingConfig {
     fn default() -> Self {
-        Self { rate: default_record_rate(), trail: default_trail() }
+        Self { rate: default_record_rate(), trail: default_trail(), start: 0.0 }
     }
 }
 
@@ -453,6 +456,7 @@ impl Scenario {
         self.validate_faults().map_err(|e| e.within("faults"))?;
         check_range("recording.rate", self.recording.rate, 1e-3, 1.0 / self.dt)?;
         check_range("recording.trail", self.recording.trail, 0.0, 1e6)?;
+        check_range("recording.start", self.recording.start, 0.0, self.duration)?;
         Ok(())
     }
 

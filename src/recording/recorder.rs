@@ -131,6 +131,16 @@ impl Recorder {
         // the map looks as plotted and counter-clockwise stays counter-clockwise, while
         // hovered coordinates stay the simulation's own.
         rec.log_static("world", &rerun::Transform3D::from_scale((1.0, -1.0, 1.0))).map_err(err)?;
+        // Plot colours match the map: estimate blue, forecast purple, baseline orange.
+        for (path, name, (r, g, b)) in [
+            (ent::DELTA, "δ estimate", (30, 110, 230)),
+            (ent::FORECAST_DELTA, "δ forecast", (150, 60, 200)),
+            (ent::BASELINE_DELTA, "δ polygon baseline", (230, 150, 20)),
+            (ent::TOTAL_VARIATION, "total variation e(t)", (200, 200, 200)),
+        ] {
+            let style = rerun::SeriesLines::new().with_colors([Color::from_rgb(r, g, b)]).with_names([name]);
+            rec.log_static(path, &style).map_err(err)?;
+        }
         Ok(Self { rec })
     }
 

@@ -298,13 +298,14 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
     // Events go to the recording; they are kept in memory only with the history,
     // so a very long run does not grow.
     let keep_events = opts.keep_history;
+    let record_from = s.recording.start;
     let log_event = |events: &mut Vec<(f64, String)>,
                      rec: &Option<Recorder>,
                      t: f64,
                      text: String,
                      warn: bool|
      -> Result<(), RunError> {
-        if let Some(r) = rec {
+        if let Some(r) = rec.as_ref().filter(|_| t >= record_from) {
             r.set_time(t);
             r.event(&text, warn).map_err(rec_err)?;
         }
@@ -486,7 +487,7 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
                     let fc = fit.curve(t + forecast_horizon, k_pts);
                     pending_forecasts.push_back((tick + forecast_ticks, fc.clone()));
                     forecast_curve = Some(fc);
-                    if recorder.is_some() {
+                    if recorder.is_some() && t >= s.recording.start {
                         // The drawn band needs fewer points than the metrics.
                         estimate_curve = Some(fit.curve_with_sigma(t, k_pts.min(DRAWN_CURVE_POINTS)));
                     }
@@ -512,7 +513,7 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
                 }
             }
 
-            if let Some(rec) = &recorder {
+            if let Some(rec) = recorder.as_ref().filter(|_| t >= s.recording.start) {
                 rec.set_time(t);
                 rec.true_boundary(&truth).map_err(rec_err)?;
                 if let Some(c) = &estimate_curve {
@@ -690,7 +691,8 @@ fn distance_to_polygon(p: DVec2, poly: &[DVec2]) -> f64 {
         .sqrt()
 }
 
-/// Arrow points for the flow entity: a 12 × 12 grid over the start region (advected kind only).
+/// Arrow points for the flow entity: a 12 × 12 grid over the start region and a
+/// quarter cell around it (advected kind only).
 fn flow_grid(s: &Scenario, poly: &[DVec2], poses: &[(DVec2, f64)]) -> Option<Vec<DVec2>> {
     let BoundaryConfig::Advected { cell_size, .. } = &s.boundary else {
         return None;
@@ -700,8 +702,8 @@ fn flow_grid(s: &Scenario, poly: &[DVec2], poses: &[(DVec2, f64)]) -> Option<Vec
         lo = lo.min(p);
         hi = hi.max(p);
     }
-    lo -= DVec2::splat(*cell_size);
-    hi += DVec2::splat(*cell_size);
+    lo -= DVec2::splat(0.25 * cell_size);
+    hi += DVec2::splat(0.25 * cell_size);
     let m = 12;
     Some(
         (0..m * m)
