@@ -139,6 +139,9 @@ fn dispatch(cmd: Command) -> Result<(), String> {
                 stop: Some(stop),
             };
             let out = runner::run(&s, &opts).map_err(|e| e.to_string())?;
+            for w in &out.warnings {
+                eprintln!("warning: {w}");
+            }
             print!("{}", out.summary.to_text());
             if let Some(p) = rrd {
                 println!("  recording        {}", p.display());

@@ -185,3 +185,24 @@ fn too_many_robots_for_the_sampling_rate_is_rejected() {
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("paper-analytic.toml: fleet.speed: robots move 10.00 m between samples"), "{err}");
 }
+
+#[test]
+fn a_window_too_short_for_the_time_fit_is_warned_about() {
+    let dir = common::tempdir("short-window");
+    let text = std::fs::read_to_string(common::repo().join("scenarios/advected-dye.toml")).unwrap();
+    let path = dir.join("short.toml");
+    std::fs::write(&path, text.replace("window = 200", "window = 60")).unwrap();
+    let out = bin()
+        .arg("run")
+        .arg(&path)
+        .args(["--duration", "30", "--quiet", "--rrd"])
+        .arg(dir.join("s.rrd"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("warning: ") && err.contains("estimator.window") && err.contains("1.3 times"),
+        "{err}"
+    );
+}

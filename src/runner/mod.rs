@@ -76,6 +76,8 @@ pub struct RunOutput {
     pub events: Vec<(f64, String)>,
     /// The samples in the ring's windows when the run ended (the final dataset).
     pub final_samples: Vec<crate::estimation::Sample>,
+    /// Advice about the scenario (e.g. a window too short for its time polynomial).
+    pub warnings: Vec<String>,
 }
 
 /// Apply command-line overrides and re-validate.
@@ -174,6 +176,19 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
                 0.5 * gap
             ),
         )));
+    }
+    let mut warnings = Vec::new();
+    // A time polynomial of degree N needs each part of the boundary seen N + 1 times or
+    // more within the window; below that the fit extrapolates.
+    let passes = s.estimator.window as f64 * s.sample_period * n as f64 * s.fleet.speed / perimeter(&poly0);
+    if s.estimator.poly > 0 && passes < (s.estimator.poly + 1) as f64 {
+        warnings.push(format!(
+            "{}: estimator.window: the fleet passes each part of the boundary only {passes:.1} times per window; \
+             a degree-{} time fit needs at least {} (raise window, speed or robots)",
+            s.source.display(),
+            s.estimator.poly,
+            s.estimator.poly + 1
+        ));
     }
     let poses = start_poses(s, &poly0, &contour0);
     let mut fleet = match s.fleet.mode {
@@ -648,7 +663,7 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
         stopped_early,
     };
     let final_samples = estimator.samples(&ring).copied().collect();
-    Ok(RunOutput { summary, history, events, final_samples })
+    Ok(RunOutput { summary, history, events, final_samples, warnings })
 }
 
 /// The history as CSV: one row per recording tick; per-robot columns hold the mean over robots.
