@@ -11,7 +11,10 @@
 //!   every robot's cut exists, the boundary is enclosed and the leader collects
 //!   the cut polylines P'_i and assigns s by eq. 5;
 //! - after enclosure, each robot sends (ℓ_i, s at its cut) back to its
-//!   predecessor, and a token sums ℓ = Σℓ_i round the ring.
+//!   predecessor, and a token from the leader carries its s and the running Σℓ
+//!   round the ring (see below). The token needs ℓ = Σℓ_i before it sets off; a
+//!   real fleet would use the previous period's sum, here the current one is used
+//!   (the two differ by one period of motion).
 //!
 //! After the initial parameterization, eq. 5 is re-applied every period on the
 //! current piecewise boundary, anchored at the leader (see
