@@ -274,11 +274,23 @@ impl CooperativeSampler {
         };
         let r = &mut self.robots[i];
         let Some(z) = r.latest else { return Vec::new() };
-        // Look for the crossing among points older than half the path, so the robot does
-        // not "cut" at its own last step.
-        let half = r.path.len() / 2;
-        let older: VecDeque<PathPoint> = r.path.iter().take(half.max(2)).copied().collect();
-        let cut = if half >= 2 { find_cut(&older, z.p, z.zdot, self.cut_radius) } else { None };
+        // Look for the crossing only among points at least two cut radii of path
+        // behind the robot, so that it does not "cut" its own last steps.
+        let mut behind = 0.0;
+        let mut keep = r.path.len();
+        for k in (1..r.path.len()).rev() {
+            behind += r.path[k].p.distance(r.path[k - 1].p);
+            if behind > 2.0 * self.cut_radius {
+                keep = k;
+                break;
+            }
+        }
+        let older: VecDeque<PathPoint> = r.path.iter().take(keep).copied().collect();
+        let cut = if keep < r.path.len() && older.len() >= 2 {
+            find_cut(&older, z.p, z.zdot, self.cut_radius)
+        } else {
+            None
+        };
         if self.enclosed_at.is_none() {
             let Some(c) = cut else { return Vec::new() };
             self.enclosed_at = Some(z.t);
@@ -287,17 +299,23 @@ impl CooperativeSampler {
             r.length = path_length(&r.path);
             return self.label_initial(&[i]);
         }
+        // The label this place got one lap ago, as the leader's nudge in a fleet.
+        let lap_ago = cut.map(|c| c.interpolate(&r.path).s);
         if let Some(c) = cut {
             apply_cut(&mut r.path, &c);
         }
         r.length = path_length(&r.path);
         self.total_length = r.length;
         r.successor_length = r.length;
-        if new_points.contains(&i) {
-            self.advance_by_arc(i, None).map(|s| vec![(i, s)]).unwrap_or_default()
-        } else {
-            Vec::new()
+        if !new_points.contains(&i) {
+            return Vec::new();
         }
+        let n = r.path.len();
+        let place = lap_ago.filter(|_| n >= 2).map(|target| {
+            let predicted = r.path[n - 2].s + r.path[n - 2].p.distance(r.path[n - 1].p) / r.length.max(1e-12);
+            predicted + LEADER_CONSENSUS_GAIN * wrap_unit(target - predicted)
+        });
+        self.advance_by_arc(i, place).map(|s| vec![(i, s)]).unwrap_or_default()
     }
 
     /// Cut every path, collect P'_i at the leader, assign s by eq. 5.
