@@ -127,3 +127,17 @@ fn parameter_matches_arc_length_on_a_static_circle() {
         assert!(s.last().unwrap() - s[0] > 5.0, "robot {i}: several laps, unwrapped");
     }
 }
+
+/// A lone robot encloses when it has gone once round (Sec. 3.1 with n = 1).
+#[test]
+fn a_single_robot_encloses_after_one_lap() {
+    let mut s = common::scenario("paper-analytic");
+    s.fleet.robots = 1;
+    s.duration = 60.0;
+    s.validate().unwrap();
+    let out = common::run_with_history(&s);
+    // At t ≈ 0 the boundary is an ellipse with semi-axes 100 and 50 m: perimeter ≈ 484.4 m.
+    let lap = 484.4 / s.fleet.speed;
+    let t = out.summary.enclosed_at_s.expect("encloses");
+    assert!(t > 0.9 * lap && t < 1.2 * lap, "enclosed at {t} s, lap {lap:.1} s");
+}
