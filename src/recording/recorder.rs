@@ -53,8 +53,12 @@ const PALETTE: [(u8, u8, u8); 10] = [
 ];
 
 pub fn robot_color(i: usize) -> Color {
+    robot_color_alpha(i, 255)
+}
+
+pub fn robot_color_alpha(i: usize, alpha: u8) -> Color {
     let (r, g, b) = PALETTE[i % PALETTE.len()];
-    Color::from_rgb(r, g, b)
+    Color::from_unmultiplied_rgba(r, g, b, alpha)
 }
 
 fn xy(points: &[DVec2]) -> Vec<[f32; 2]> {
@@ -223,12 +227,9 @@ impl Recorder {
             let (hl, hw) = (0.5 * b.length, 0.5 * b.width);
             let hull =
                 [body(-hl, -hw), body(0.6 * hl, -hw), body(hl, 0.0), body(0.6 * hl, hw), body(-hl, hw)];
-            self.log(
-                &ent::boat(i),
-                &LineStrips2D::new([closed(&hull)])
-                    .with_colors([color])
-                    .with_radii([Radius::new_ui_points(1.5)]),
-            )?;
+            let outline = LineStrips2D::new([closed(&hull)])
+                .with_colors([color])
+                .with_radii([Radius::new_ui_points(1.5)]);
             // Heading arrow (hull length ahead) and thrust arrows (length ∝ thrust).
             let fwd = DVec2::new(c, s);
             let mut origins = vec![b.position];
@@ -237,23 +238,18 @@ impl Recorder {
                 origins.push(p);
                 vectors.push(fwd * (frac * 1.5 * b.length));
             }
-            self.log(
-                &ent::boat(i),
-                &Arrows2D::from_vectors(xy(&vectors)).with_origins(xy(&origins)).with_colors([
-                    color,
-                    Color::from_rgb(220, 60, 60),
-                    Color::from_rgb(60, 180, 60),
-                ]),
-            )?;
+            let arrows = Arrows2D::from_vectors(xy(&vectors)).with_origins(xy(&origins)).with_colors([
+                color,
+                Color::from_rgb(220, 60, 60),
+                Color::from_rgb(60, 180, 60),
+            ]);
+            // Both archetypes in one call: one row per boat and tick.
+            let pose: [&dyn rerun::AsComponents; 2] = [&outline, &arrows];
+            self.log(&ent::boat(i), &pose)?;
             self.log(
                 &ent::boat_path(i),
                 &LineStrips2D::new([xy(&b.path)])
-                    .with_colors([Color::from_unmultiplied_rgba(
-                        PALETTE[i % PALETTE.len()].0,
-                        PALETTE[i % PALETTE.len()].1,
-                        PALETTE[i % PALETTE.len()].2,
-                        120,
-                    )])
+                    .with_colors([robot_color_alpha(i, 120)])
                     .with_radii([Radius::new_ui_points(0.75)]),
             )?;
             self.log(
