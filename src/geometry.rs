@@ -50,6 +50,15 @@ pub fn closest_on_segment(p: DVec2, a: DVec2, b: DVec2) -> (DVec2, f64) {
     (a + ab * u, u)
 }
 
+/// The edge of a closed polygon nearest to `p` (brute force): its index and the distance.
+pub fn nearest_edge(p: DVec2, poly: &[DVec2]) -> (usize, f64) {
+    let n = poly.len();
+    let (i, d2) = (0..n)
+        .map(|i| (i, closest_on_segment(p, poly[i], poly[(i + 1) % n]).0.distance_squared(p)))
+        .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+    (i, d2.sqrt())
+}
+
 /// Intersection of segment `a..b` with segment `c..d`: fractions `(u along ab, v along cd)`.
 pub fn segment_intersection(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> Option<(f64, f64)> {
     let r = b - a;

@@ -66,14 +66,7 @@ impl Contour {
 
     /// Index of the nearest segment and the distance to it (brute force, for rare use).
     pub fn nearest_segment(&self, p: DVec2) -> (usize, f64) {
-        let n = self.vertices.len();
-        (0..n)
-            .map(|i| {
-                let (c, _) =
-                    crate::geometry::closest_on_segment(p, self.vertices[i], self.vertices[(i + 1) % n]);
-                (i, c.distance(p))
-            })
-            .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
+        crate::geometry::nearest_edge(p, &self.vertices)
     }
 }
 

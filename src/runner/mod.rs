@@ -21,7 +21,7 @@ use crate::estimation::baseline::last_lap_polygon;
 use crate::estimation::fusion::FleetEstimator;
 use crate::field::contour::Contour;
 use crate::field::{self, BoundaryField};
-use crate::geometry::{DVec2, perimeter};
+use crate::geometry::{DVec2, nearest_edge, perimeter};
 use crate::metrics::{RunningStats, delta, distribution_errors};
 use crate::recording::{BoatFrame, Recorder, Sinks};
 use crate::sampling::{CooperativeSampler, Observation, SamplingEvent};
@@ -309,6 +309,8 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
     let mut stopped_early = false;
     let mut t_end = 0.0;
     let mut speeds = vec![speed; n];
+    // The true polygon at step k + 1, when kinematic robots needed it at step k.
+    let mut next_boundary: Option<(usize, Vec<DVec2>)> = None;
 
     // Events go to the recording; they are kept in memory only with the history,
     // so a very long run does not grow.
@@ -457,11 +459,15 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
 
         // Estimation, metrics and recording.
         if k % record_every == 0 {
-            let truth = field.polygon(t);
-            // Per boat, |distance| to the true boundary (None for boats out of the water).
-            let distance: Vec<Option<f64>> = (0..n)
-                .map(|i| active[i].then(|| distance_to_polygon(fleet.state(i).position, &truth)))
-                .collect();
+            // Kinematic mode already built this step's polygon to move the robots.
+            let truth = match next_boundary.take() {
+                Some((step, poly)) if step == k => poly,
+                _ => field.polygon(t),
+            };
+            // Per boat, |distance| to the true boundary (None for boats out of the water);
+            // brute force: a few boats against one polygon is cheaper than building a BVH.
+            let distance: Vec<Option<f64>> =
+                (0..n).map(|i| active[i].then(|| nearest_edge(fleet.state(i).position, &truth).1)).collect();
             let track: Vec<f64> = distance.iter().flatten().copied().collect();
             let lost_limit = 0.5 * perimeter(&truth);
             for (i, d) in distance.iter().enumerate() {
@@ -613,7 +619,7 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
                 fleet.command(i, r.inside, r.heading, speeds[i]);
             }
         }
-        let t_next = t + dt;
+        let t_next = (k + 1) as f64 * dt;
         let kin_poly = if s.fleet.mode == Mode::Kinematic {
             field.advance_to(t_next);
             Some(field.polygon(t_next))
@@ -623,6 +629,7 @@ pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
         let extra = faults.extra_current(t);
         let f = &field;
         fleet.step(dt, |p| f.current(p, t) + extra, kin_poly.as_deref(), &speeds, &active);
+        next_boundary = kin_poly.map(|p| (k + 1, p));
         if let Some(pb) = &progress {
             if k % 256 == 0 {
                 pb.set_position(k as u64);
@@ -694,16 +701,6 @@ pub fn history_csv(rows: &[MetricRow]) -> String {
         ));
     }
     out
-}
-
-/// Distance from `p` to the closed polygon's edges (brute force: a few boats against
-/// one polygon per tick is cheaper than building a BVH for it).
-fn distance_to_polygon(p: DVec2, poly: &[DVec2]) -> f64 {
-    let n = poly.len();
-    (0..n)
-        .map(|i| crate::geometry::closest_on_segment(p, poly[i], poly[(i + 1) % n]).0.distance_squared(p))
-        .fold(f64::INFINITY, f64::min)
-        .sqrt()
 }
 
 /// Arrow points for the flow entity: a 12 × 12 grid over the start region and a

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
-use crate::runner::{self, MetricRow, RunOptions};
+use crate::runner::{self, RunOptions};
 pub use plan::{Plan, RunSpec, parse_list, parse_seeds, parse_set, parse_shard};
 
 /// One finished (or failed) run.
@@ -264,9 +264,4 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, String> {
     let plan = Plan::from_file_text(&plan_text)?;
     plots::draw_all(out, &plan)?;
     Ok(rows.len())
-}
-
-/// Plain (t, δ) rows of a history, for plots and tests.
-pub fn delta_series(rows: &[MetricRow]) -> Vec<(f64, f64)> {
-    rows.iter().filter_map(|r| r.delta.map(|d| (r.t, d))).collect()
 }
