@@ -9,7 +9,27 @@
 //!                         \________ comms (the ring network) ________/
 //! ```
 //!
-//! [`runner`] ties them together for one scenario; [`sweep`] runs many.
+//! [`simulation`] ties them together for one scenario, as a [`Simulation`] you
+//! can step; [`runner`] runs one to the end with its recording, and [`sweep`]
+//! runs many.
+//!
+//! ```
+//! use boundary_fleet::scenario::Scenario;
+//! use boundary_fleet::simulation::Simulation;
+//!
+//! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper-analytic.toml");
+//! let mut scenario = Scenario::load(path.as_ref()).unwrap();
+//! scenario.duration = 60.0;
+//! let mut sim = Simulation::new(&scenario).unwrap();
+//! while !sim.is_finished() {
+//!     sim.advance(10.0).unwrap();
+//!     let boat = sim.true_state(0).position;
+//!     println!("t = {:5.1} s  boat 0 at ({:.1}, {:.1})", sim.time(), boat.x, boat.y);
+//! }
+//! assert_eq!(sim.time(), 60.0);
+//! let out = sim.finish().unwrap();
+//! assert!(out.summary.enclosed_at_s.is_some());
+//! ```
 
 pub mod boats;
 pub mod comms;
@@ -23,4 +43,7 @@ pub mod recording;
 pub mod runner;
 pub mod sampling;
 pub mod scenario;
+pub mod simulation;
 pub mod sweep;
+
+pub use simulation::Simulation;

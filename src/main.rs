@@ -12,6 +12,7 @@ use boundary_fleet::recording::Sinks;
 use boundary_fleet::recording::inspect::read_rrd;
 use boundary_fleet::runner::{self, RunOptions};
 use boundary_fleet::scenario::Scenario;
+use boundary_fleet::simulation::Simulation;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
@@ -162,6 +163,8 @@ fn dispatch(cmd: Command) -> Result<(), String> {
             }
             for path in scenarios {
                 let s = Scenario::load(&path).map_err(|e| e.to_string())?;
+                // Building the run also checks what only the boundary and the hull can tell.
+                Simulation::new(&s).map_err(|e| e.to_string())?;
                 println!("{}: ok", path.display());
                 print!("{}", resolved(&s));
             }
@@ -221,7 +224,7 @@ fn dispatch(cmd: Command) -> Result<(), String> {
 /// The scenario with every default filled in, as TOML.
 fn resolved(s: &Scenario) -> String {
     let mut text = toml::to_string(s).unwrap_or_else(|e| format!("# cannot print: {e}\n"));
-    let boat = boundary_fleet::boats::hull::BoatParams::from_config(&s.boat, s.fleet.mode);
+    let boat = boundary_fleet::boats::hull::BoatParams::from_config(&s.boat);
     if let Ok(b) = boat {
         text.push_str(&format!(
             "# boat as resolved: {}\n",

@@ -101,6 +101,27 @@ fn missing_scenario_file() {
     assert_eq!(err.trim(), "error: /nonexistent/none.toml: file not found");
 }
 
+#[test]
+fn an_unsound_hull_fails_check() {
+    let text = GOOD.replace("mode = \"kinematic\"", "mode = \"physics\"")
+        + "[boat]\npreset = \"heron\"\nmass = -4.0\n";
+    let (ok, err, path) = check_text("hull", &text);
+    assert!(!ok);
+    assert_one_clear_line(&err, &path, "boat.mass");
+}
+
+#[test]
+fn check_finds_a_missing_recorded_file() {
+    let dir = common::tempdir("check-missing-rec");
+    let path = dir.join("s.toml");
+    std::fs::write(&path, recorded_scenario("nope.csv")).unwrap();
+    let out = bin().arg("check").arg(&path).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("nope.csv") && err.contains("file not found"), "{err}");
+}
+
 fn recorded_scenario(csv_name: &str) -> String {
     GOOD.replace("kind = \"analytic-paper\"", &format!("kind = \"recorded\"\nfile = \"{csv_name}\""))
 }

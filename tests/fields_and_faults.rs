@@ -41,11 +41,9 @@ fn advected_patch_keeps_its_area_and_stays_simple() {
 fn dropout_relinks_the_ring_and_estimation_continues() {
     let s = common::scenario("fault-dropout");
     let out = common::run_with_history(&s);
-    assert!(
-        out.events.iter().any(
-            |(t, e)| (*t - 200.0).abs() < 0.2 && e.contains("robot 2 dropped out; ring re-linked 1 -> 3")
-        )
-    );
+    assert!(out.events.iter().any(|e| (e.t - 200.0).abs() < 0.2
+        && e.warning
+        && e.text.contains("robot 2 dropped out; ring re-linked 1 -> 3")));
     assert_eq!(out.summary.active_robots, 4);
     assert!(out.summary.ring_resent > 0, "5% message loss is resent");
     let after: Vec<f64> = out.history.iter().filter(|r| r.t > 260.0).filter_map(|r| r.delta).collect();

@@ -7,8 +7,8 @@ use boundary_fleet::boats::kinematic::KinematicRobot;
 use boundary_fleet::comms::RingNetwork;
 use boundary_fleet::control::spacing::SpacingLaw;
 use boundary_fleet::geometry::{DVec2, wrap_unit};
-use boundary_fleet::runner::MetricRow;
 use boundary_fleet::sampling::{CooperativeSampler, Observation};
+use boundary_fleet::simulation::MetricRow;
 use std::f64::consts::TAU;
 
 /// Oscillation period of the paper's boundary, 2π/0.03 s.

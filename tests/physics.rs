@@ -3,7 +3,7 @@
 
 mod common;
 
-use boundary_fleet::runner::MetricRow;
+use boundary_fleet::simulation::MetricRow;
 
 /// A static circle of radius 20 m (an advected patch in still water).
 fn circle_scenario(extra: &str) -> String {
@@ -84,7 +84,7 @@ velocity = [{:.3}, 0.0]
     );
     let s = common::scenario_from(&circle_scenario(&faults));
     let out = common::run_with_history(&s);
-    let texts: Vec<&str> = out.events.iter().map(|e| e.1.as_str()).collect();
+    let texts: Vec<&str> = out.events.iter().map(|e| e.text.as_str()).collect();
     assert!(texts.iter().any(|t| t.contains("GPS outage begins")));
     assert!(texts.iter().any(|t| t.contains("stuck")));
     // Never diverges: every boat stays within a few metres through every fault.

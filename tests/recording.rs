@@ -5,8 +5,8 @@ mod common;
 
 use boundary_fleet::recording::entities;
 use boundary_fleet::recording::inspect::read_rrd;
-use boundary_fleet::runner::Summary;
 use boundary_fleet::scenario::BoundaryConfig;
+use boundary_fleet::simulation::Summary;
 
 #[test]
 fn short_run_of_each_shipped_scenario_writes_a_readable_rrd() {

@@ -12,7 +12,7 @@
 use serde::Serialize;
 
 use crate::error::{InputError, InputResult, check_positive, check_range};
-use crate::scenario::{BoatConfig, Mode};
+use crate::scenario::BoatConfig;
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BoatParams {
@@ -104,8 +104,9 @@ impl BoatParams {
         }
     }
 
-    /// The preset named in `[boat]`, with any explicit keys applied on top.
-    pub fn from_config(cfg: &BoatConfig, mode: Mode) -> InputResult<Self> {
+    /// The preset named in `[boat]`, with any explicit keys applied on top, checked
+    /// for a sound hull (field names relative to `[boat]`).
+    pub fn from_config(cfg: &BoatConfig) -> InputResult<Self> {
         let mut p = match cfg.preset.as_deref() {
             Some("heron") | None => Self::heron(),
             Some("tank") => Self::tank(),
@@ -137,9 +138,7 @@ impl BoatParams {
             speed_gain,
             yaw_gain
         );
-        if mode == Mode::Physics || cfg.preset.is_some() {
-            p.validate()?;
-        }
+        p.validate()?;
         Ok(p)
     }
 
@@ -214,7 +213,7 @@ mod tests {
     #[test]
     fn unknown_preset_is_rejected() {
         let cfg = BoatConfig { preset: Some("yacht".into()), ..Default::default() };
-        let e = BoatParams::from_config(&cfg, Mode::Physics).unwrap_err().to_string();
+        let e = BoatParams::from_config(&cfg).unwrap_err().to_string();
         assert!(e.contains("unknown boat preset `yacht`"), "{e}");
     }
 }

@@ -1,4 +1,4 @@
-//! Logging a run to Rerun. The runner hands over plain data (points, numbers);
+//! Logging a run to Rerun. The simulation's recording observer hands over plain data (points, numbers);
 //! this module decides how it looks.
 
 use std::path::PathBuf;

@@ -10,15 +10,8 @@ use crate::control::tracker::{BangBangTracker, TrackerState};
 use crate::geometry::DVec2;
 
 pub enum Fleet {
-    Physics {
-        world: BoatWorld,
-        estimates: Vec<MotionEstimate>,
-        tracker: BangBangTracker,
-        states: Vec<TrackerState>,
-    },
-    Kinematic {
-        robots: Vec<KinematicRobot>,
-    },
+    Physics { world: BoatWorld, tracker: BangBangTracker, states: Vec<TrackerState> },
+    Kinematic { robots: Vec<KinematicRobot> },
 }
 
 impl Fleet {
@@ -26,7 +19,6 @@ impl Fleet {
         let tracker = BangBangTracker::new(params.turn_rate, params.max_turn);
         Fleet::Physics {
             world: BoatWorld::new(params, poses, dt),
-            estimates: vec![MotionEstimate::default(); poses.len()],
             tracker,
             states: vec![TrackerState::default(); poses.len()],
         }
@@ -79,19 +71,16 @@ impl Fleet {
         }
     }
 
-    /// Speed estimate a robot's own sensors give (commanded speed in kinematic mode).
-    pub fn motion_estimate(&mut self, i: usize) -> Option<&mut MotionEstimate> {
-        match self {
-            Fleet::Physics { estimates, .. } => Some(&mut estimates[i]),
-            Fleet::Kinematic { .. } => None,
-        }
+    pub fn is_kinematic(&self) -> bool {
+        matches!(self, Fleet::Kinematic { .. })
     }
 
-    /// Physics: steer boat i by the bang-bang tracker at commanded speed `speed`.
-    pub fn command(&mut self, i: usize, inside: bool, heading: f64, speed: f64) {
-        if let Fleet::Physics { world, estimates, tracker, states } = self {
+    /// Physics: steer boat i by the bang-bang tracker at commanded speed `speed`,
+    /// closing the loops on the boat's own `motion` estimate.
+    pub fn command(&mut self, i: usize, inside: bool, heading: f64, speed: f64, motion: &MotionEstimate) {
+        if let Fleet::Physics { world, tracker, states } = self {
             let yaw = tracker.yaw_rate(&mut states[i], inside, heading);
-            let thrust = mix(world.params(), &estimates[i], speed, yaw);
+            let thrust = mix(world.params(), motion, speed, yaw);
             world.set_command(i, thrust);
         }
     }

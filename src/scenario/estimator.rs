@@ -1,0 +1,76 @@
+//! `[estimator]`: the curve model of Sec. 5 and its window.
+
+use serde::{Deserialize, Serialize};
+
+use super::one;
+use crate::error::{InputError, InputResult, check_count, check_range};
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EstimatorConfig {
+    /// Fourier order M.
+    #[serde(default = "default_fourier")]
+    pub fourier: i64,
+    /// Polynomial degree N in time.
+    #[serde(default = "default_poly")]
+    pub poly: i64,
+    /// Samples kept per robot (k).
+    #[serde(default = "default_window")]
+    pub window: i64,
+    /// Forgetting factor λ in (0, 1]; 1 = plain sliding window.
+    #[serde(default = "one")]
+    pub forgetting: f64,
+    /// Forecast horizon, s.
+    #[serde(default = "default_forecast")]
+    pub forecast: f64,
+    /// Points on each drawn/evaluated curve.
+    #[serde(default = "default_points")]
+    pub points: i64,
+}
+
+fn default_fourier() -> i64 {
+    10
+}
+fn default_poly() -> i64 {
+    2
+}
+fn default_window() -> i64 {
+    133
+}
+fn default_forecast() -> f64 {
+    30.0
+}
+fn default_points() -> i64 {
+    400
+}
+
+impl Default for EstimatorConfig {
+    fn default() -> Self {
+        Self {
+            fourier: default_fourier(),
+            poly: default_poly(),
+            window: default_window(),
+            forgetting: 1.0,
+            forecast: default_forecast(),
+            points: default_points(),
+        }
+    }
+}
+
+impl EstimatorConfig {
+    /// Range checks; field names are relative to `[estimator]`.
+    pub(super) fn validate(&self) -> InputResult<()> {
+        check_count("fourier", self.fourier, 0, 64)?;
+        check_count("poly", self.poly, 0, 6)?;
+        check_count("window", self.window, 1, 100_000)?;
+        if !(self.forgetting > 0.0 && self.forgetting <= 1.0) {
+            return Err(InputError::arg(
+                "forgetting",
+                format!("must be in (0, 1] (got {})", self.forgetting),
+            ));
+        }
+        check_range("forecast", self.forecast, 0.0, 1e6)?;
+        check_count("points", self.points, 8, 100_000)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,232 @@
+//! Scenario files: `scenarios/*.toml`, read with serde and validated.
+//!
+//! Parsing rejects unknown keys and wrong types (serde + `deny_unknown_fields`);
+//! [`Scenario::validate`] then rejects out-of-range values. Both report the file and
+//! the dotted key. Optional sections and keys have documented defaults that
+//! `boundary-fleet check` prints, so nothing is defaulted out of sight.
+//!
+//! One file per section. This module knows only the file's shape and ranges:
+//! whether a `[boat]` makes a sound hull is for `boats::hull` to say.
+
+mod boat;
+mod boundary;
+mod estimator;
+mod faults;
+mod fleet;
+mod recording;
+mod sensing;
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{InputError, InputResult, check_range};
+
+pub use boat::BoatConfig;
+pub use boundary::BoundaryConfig;
+pub use estimator::EstimatorConfig;
+pub use faults::{CurrentFault, DropoutFault, FaultsConfig, GpsOutageFault, Side, ThrusterStuckFault};
+pub use fleet::{FleetConfig, Mode, StartConfig, StartKind};
+pub use recording::RecordingConfig;
+pub use sensing::{BoundaryVelocity, SensingConfig};
+
+/// Upper bound on fleet size; beyond this the ring protocol is not meaningful here.
+pub const MAX_ROBOTS: i64 = 1000;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    pub name: String,
+    /// Simulated time, seconds.
+    pub duration: f64,
+    /// Physics (and kinematic) step, seconds.
+    pub dt: f64,
+    /// Time between two position samples of one robot, seconds.
+    pub sample_period: f64,
+    #[serde(default)]
+    pub seed: u64,
+    pub boundary: BoundaryConfig,
+    pub fleet: FleetConfig,
+    #[serde(default)]
+    pub boat: BoatConfig,
+    #[serde(default)]
+    pub sensing: SensingConfig,
+    #[serde(default)]
+    pub estimator: EstimatorConfig,
+    #[serde(default)]
+    pub faults: FaultsConfig,
+    #[serde(default)]
+    pub recording: RecordingConfig,
+    /// Directory of the scenario file; relative paths inside it resolve against this.
+    #[serde(skip)]
+    pub base_dir: PathBuf,
+    /// The file this scenario came from, for error messages.
+    #[serde(skip)]
+    pub source: PathBuf,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn default_period() -> f64 {
+    60.0
+}
+
+impl Scenario {
+    /// Read, parse and validate a scenario file.
+    pub fn load(path: &Path) -> InputResult<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| InputError::io(path, &e))?;
+        Self::from_toml(&text, path)
+    }
+
+    /// Parse and validate scenario text; `path` names it in errors and anchors relative paths.
+    pub fn from_toml(text: &str, path: &Path) -> InputResult<Self> {
+        let mut scenario: Scenario = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
+        scenario.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        scenario.source = path.to_path_buf();
+        scenario.validate().map_err(|e| e.with_file(path))?;
+        Ok(scenario)
+    }
+
+    pub fn robots(&self) -> usize {
+        self.fleet.robots as usize
+    }
+
+    /// How ż is obtained, after the mode-dependent default.
+    pub fn boundary_velocity(&self) -> BoundaryVelocity {
+        self.sensing.boundary_velocity.unwrap_or(match self.fleet.mode {
+            Mode::Kinematic => BoundaryVelocity::Measured,
+            Mode::Physics => BoundaryVelocity::Perpendicular,
+        })
+    }
+
+    /// Resolve a path written in the scenario relative to the scenario's directory.
+    pub fn resolve(&self, p: &Path) -> PathBuf {
+        if p.is_absolute() { p.to_path_buf() } else { self.base_dir.join(p) }
+    }
+
+    /// Range checks on every numeric field. The hull a `[boat]` section resolves
+    /// to is checked where it is built, by `boats::hull::BoatParams::from_config`.
+    pub fn validate(&self) -> InputResult<()> {
+        if self.name.trim().is_empty()
+            || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+        {
+            return Err(InputError::new(
+                None,
+                Some("name"),
+                format!(
+                    "must be non-empty and use only letters, digits, '-', '_' or '.' (got {:?})",
+                    self.name
+                ),
+            ));
+        }
+        check_range("duration", self.duration, 1e-3, 1e7)?;
+        check_range("dt", self.dt, 1e-4, 1.0)?;
+        check_range("sample_period", self.sample_period, self.dt, 600.0)
+            .map_err(|e| InputError { message: format!("{} (and at least dt)", e.message), ..e })?;
+        self.boundary.validate().map_err(|e| e.within("boundary"))?;
+        self.fleet.validate().map_err(|e| e.within("fleet"))?;
+        self.sensing.validate(self.dt).map_err(|e| e.within("sensing"))?;
+        self.estimator.validate().map_err(|e| e.within("estimator"))?;
+        self.faults.validate(self.fleet.robots).map_err(|e| e.within("faults"))?;
+        self.recording.validate(self.dt, self.duration)
+    }
+}
+
+fn check_finite2(field: &str, v: &[f64; 2]) -> InputResult<()> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(InputError::arg(field, format!("must be two finite numbers [x, y] (got {v:?})")))
+    }
+}
+
+/// Turn a toml/serde error into one line naming the dotted key where it happened.
+fn toml_error(path: &Path, text: &str, err: &toml::de::Error) -> InputError {
+    let message = err.message().to_string();
+    let Some(span) = err.span() else {
+        return InputError::new(Some(path), None, format!("not a valid scenario: {message}"));
+    };
+    let line_no = text[..span.start.min(text.len())].matches('\n').count() + 1;
+    let field = key_at(text, span.start);
+    let location = match field {
+        Some(f) => format!("{f} (line {line_no})"),
+        None => format!("line {line_no}"),
+    };
+    InputError::new(Some(path), Some(&location), message)
+}
+
+/// The dotted key of the `key = value` line containing byte `offset`, using the
+/// nearest `[section]` header above it.
+fn key_at(text: &str, offset: usize) -> Option<String> {
+    let offset = offset.min(text.len());
+    let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let line_end = text[offset..].find('\n').map_or(text.len(), |i| offset + i);
+    let line = text[line_start..line_end].trim();
+    let section = text[..line_start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    if line.starts_with('[') {
+        return Some(line.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    }
+    let key = line.split('=').next()?.trim().trim_matches('"');
+    if key.is_empty() {
+        return section;
+    }
+    Some(match section {
+        Some(s) => format!("{s}.{key}"),
+        None => key.to_string(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = r#"
+name = "t"
+duration = 10.0
+dt = 0.1
+sample_period = 1.0
+[boundary]
+kind = "analytic-paper"
+[fleet]
+robots = 3
+mode = "kinematic"
+speed = 5.0
+gain = 0.1
+"#;
+
+    #[test]
+    fn minimal_parses_with_defaults() {
+        let s = Scenario::from_toml(MINIMAL, Path::new("m.toml")).unwrap();
+        assert_eq!(s.robots(), 3);
+        assert_eq!(s.estimator.fourier, 10);
+        assert_eq!(s.boundary_velocity(), BoundaryVelocity::Measured);
+    }
+
+    #[test]
+    fn unknown_key_names_key_and_file() {
+        let text = MINIMAL.replace("gain = 0.1", "gain = 0.1\nrobts = 4");
+        let e = Scenario::from_toml(&text, Path::new("m.toml")).unwrap_err().to_string();
+        assert!(e.starts_with("m.toml: fleet.robts"), "{e}");
+        assert!(e.contains("unknown field `robts`"), "{e}");
+    }
+
+    #[test]
+    fn wrong_type_names_key() {
+        let text = MINIMAL.replace("robots = 3", "robots = \"three\"");
+        let e = Scenario::from_toml(&text, Path::new("m.toml")).unwrap_err().to_string();
+        assert!(e.contains("fleet.robots"), "{e}");
+    }
+
+    #[test]
+    fn negative_robots_is_out_of_range() {
+        let text = MINIMAL.replace("robots = 3", "robots = -2");
+        let e = Scenario::from_toml(&text, Path::new("m.toml")).unwrap_err().to_string();
+        assert_eq!(e, "m.toml: fleet.robots: must be an integer between 1 and 1000 (got -2)");
+    }
+}

@@ -1,0 +1,560 @@
+//! A run as a stepping [`Simulation`]: the scenario's field, fleet, sensors,
+//! sampler, ring and estimator, advanced one physics step at a time by stages
+//! that run in the order data flows. Control and physics move the fleet to the
+//! next time; then the stages that look at the world run there:
+//!
+//! ```text
+//! control → physics → faults → sensing → sampling (+ ring) → estimation → metrics
+//! ```
+//!
+//! Each stage is a type of its own (`faults`, `sensing`, `sampling`, `control`,
+//! `physics`, `estimate`, `measure`) that mutates only its own state and what is
+//! passed to it. Estimation and metrics run at the recording rate ("ticks"); see
+//! [`clock`]. Observers ([`Observer`]) watch events, ticks and steps; the
+//! Rerun recording, the per-tick history and the progress bar in `runner` are
+//! three of them, and `runner::run` is the short loop the command line uses.
+//!
+//! After [`Simulation::step`] every view is of one instant, [`Simulation::time`]:
+//! the boats have moved there, sensed there, and (on a tick) been scored there.
+
+pub mod clock;
+mod control;
+mod error;
+mod estimate;
+mod event;
+mod faults;
+pub mod fleet;
+mod measure;
+mod physics;
+mod sampling;
+mod sensing;
+mod setup;
+pub mod summary;
+
+use std::time::Instant;
+
+use crate::boats::BoatState;
+use crate::boats::hull::BoatParams;
+use crate::boats::sensing::Reading;
+use crate::comms::RingNetwork;
+use crate::control::spacing::SpacingLaw;
+use crate::estimation::Sample;
+use crate::field::{self, BoundaryField};
+use crate::geometry::DVec2;
+use crate::metrics::distribution_errors;
+use crate::sampling::CooperativeSampler;
+use crate::scenario::{Mode, Scenario};
+use clock::Clock;
+use control::ControlStage;
+use estimate::EstimationStage;
+use faults::FaultSchedule;
+use fleet::Fleet;
+use measure::{MetricsStage, TickInput};
+use sampling::SamplingStage;
+use sensing::SensingStage;
+
+pub use error::RunError;
+pub use estimate::Estimate;
+pub use event::Event;
+pub use measure::{MetricRow, RunStats, TickState};
+pub use summary::Summary;
+
+/// The result of a run.
+pub struct RunOutput {
+    pub summary: Summary,
+    /// Every tick's metrics, with an observer that keeps them (`runner::HistoryObserver`).
+    pub history: Vec<MetricRow>,
+    pub events: Vec<Event>,
+    /// The samples in the ring's windows when the run ended (the final dataset).
+    pub final_samples: Vec<Sample>,
+    /// Advice about the scenario (e.g. a window too short for its time polynomial).
+    pub warnings: Vec<String>,
+}
+
+/// Called by the simulation as it runs. Every method has a default that does nothing.
+///
+/// Order within one step: `on_event` for each new event, `on_tick` if the step
+/// was a tick (estimation and metrics ran), then `on_step`.
+pub trait Observer: Send {
+    fn on_event(&mut self, _sim: &Simulation, _event: &Event) -> Result<(), RunError> {
+        Ok(())
+    }
+
+    /// After the metrics of a tick; [`Simulation::last_row`] and
+    /// [`Simulation::last_tick`] hold them.
+    fn on_tick(&mut self, _sim: &Simulation) -> Result<(), RunError> {
+        Ok(())
+    }
+
+    fn on_step(&mut self, _sim: &Simulation) -> Result<(), RunError> {
+        Ok(())
+    }
+
+    /// The run is over (finished, stopped, or failed); add to its output if useful.
+    fn on_finish(&mut self, _sim: &Simulation, _output: &mut RunOutput) -> Result<(), RunError> {
+        Ok(())
+    }
+}
+
+/// One scenario, run step by step.
+///
+/// ```no_run
+/// use boundary_fleet::scenario::Scenario;
+/// use boundary_fleet::simulation::Simulation;
+///
+/// let scenario = Scenario::load("scenarios/paper-analytic.toml".as_ref())?;
+/// let mut sim = Simulation::new(&scenario)?;
+/// while !sim.is_finished() {
+///     sim.advance(10.0)?;
+///     println!("t = {:.0} s, δ = {:?}", sim.time(), sim.last_row().and_then(|r| r.delta));
+/// }
+/// let out = sim.finish()?;
+/// println!("δ mean {:?}", out.summary.delta.mean);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub struct Simulation {
+    scenario: Scenario,
+    clock: Clock,
+    /// The step last observed (sensed, sampled, maybe ticked).
+    step: usize,
+    started: bool,
+    finished: bool,
+    stopped_early: bool,
+    ticks: usize,
+    field: Box<dyn BoundaryField>,
+    fleet: Fleet,
+    active: Vec<bool>,
+    ring: RingNetwork,
+    faults: FaultSchedule,
+    sensing: SensingStage,
+    sampling: SamplingStage,
+    control: ControlStage,
+    estimation: EstimationStage,
+    metrics: MetricsStage,
+    tick_state: Option<TickState>,
+    /// Kinematic robots: the true boundary the physics stage built for the next step.
+    next_boundary: Option<(usize, Vec<DVec2>)>,
+    /// Ring messages resent, as far as events have reported them.
+    resent_reported: u64,
+    events: Vec<Event>,
+    warnings: Vec<String>,
+    start_poses: Vec<(DVec2, f64)>,
+    observers: Vec<Box<dyn Observer>>,
+    wall: Instant,
+}
+
+impl Simulation {
+    /// Build the run a scenario describes. The scenario is validated again (it may
+    /// have been edited since it was loaded), and so is the hull its `[boat]` makes.
+    pub fn new(s: &Scenario) -> Result<Self, RunError> {
+        let wall = Instant::now();
+        s.validate().map_err(|e| e.with_file(&s.source))?;
+        let n = s.robots();
+        let mut field = field::from_scenario(s)?;
+        field.advance_to(0.0);
+        let boundary = field.polygon(0.0);
+        setup::check_density(s, &boundary)?;
+        let warnings = setup::warnings(s, &boundary);
+        let poses = setup::start_poses(s, &boundary);
+        let hull = match (s.fleet.mode, &s.boat.preset) {
+            (Mode::Kinematic, None) => None,
+            _ => Some(BoatParams::from_config(&s.boat).map_err(|e| e.within("boat").with_file(&s.source))?),
+        };
+        let fleet = match (s.fleet.mode, hull) {
+            (Mode::Physics, Some(params)) => Fleet::physics(params, &poses, s.dt),
+            _ => Fleet::kinematic(&poses.iter().map(|p| p.0).collect::<Vec<_>>(), &boundary),
+        };
+        let speed = s.fleet.speed;
+        let law = SpacingLaw {
+            cruise: speed,
+            gain: s.fleet.gain,
+            min_speed: s.fleet.speed_limits[0] * speed,
+            max_speed: match fleet.params() {
+                Some(p) => (s.fleet.speed_limits[1] * speed).min(p.top_speed()),
+                None => s.fleet.speed_limits[1] * speed,
+            },
+        };
+        // A physics boat that has not crossed the edge for half a turning circle is off it.
+        let max_crossing_gap = fleet.params().map(|p| std::f64::consts::PI / p.turn_rate);
+        let clock = Clock::new(s);
+        let forecast_ticks = (s.estimator.forecast / clock.tick_period()).round() as usize;
+        let horizon = forecast_ticks as f64 * clock.tick_period();
+        Ok(Self {
+            scenario: s.clone(),
+            step: 0,
+            started: false,
+            finished: false,
+            stopped_early: false,
+            ticks: 0,
+            field,
+            fleet,
+            active: vec![true; n],
+            ring: RingNetwork::new(n, s.faults.message_loss, s.seed ^ 0x5EED_F0A1),
+            faults: FaultSchedule::new(s),
+            sensing: SensingStage::new(s, max_crossing_gap),
+            sampling: SamplingStage::new(s),
+            control: ControlStage::new(law, n),
+            estimation: EstimationStage::new(s, horizon),
+            metrics: MetricsStage::new(forecast_ticks),
+            tick_state: None,
+            next_boundary: None,
+            resent_reported: 0,
+            events: Vec::new(),
+            warnings,
+            start_poses: poses,
+            observers: Vec::new(),
+            wall,
+            clock,
+        })
+    }
+
+    /// Watch the run from now on.
+    pub fn add_observer(&mut self, observer: Box<dyn Observer>) {
+        self.observers.push(observer);
+    }
+
+    /// Advance one physics step (the first call also observes t = 0).
+    pub fn step(&mut self) -> Result<(), RunError> {
+        if self.finished {
+            return Ok(());
+        }
+        if !self.started {
+            self.started = true;
+            self.observe()?;
+        }
+        if self.step < self.clock.total_steps {
+            let t = self.time();
+            self.control.command(&mut self.fleet, &self.sensing, &self.active);
+            let boundary = physics::advance(
+                t,
+                self.clock.time_of(self.step + 1),
+                self.clock.dt,
+                &mut self.fleet,
+                self.field.as_mut(),
+                &self.faults,
+                self.control.speeds(),
+                &self.active,
+            );
+            self.step += 1;
+            self.next_boundary = boundary.map(|b| (self.step, b));
+            self.observe()?;
+        }
+        self.finished = self.step == self.clock.total_steps;
+        self.notify(|o, sim| o.on_step(sim))
+    }
+
+    /// Run whole steps for `seconds` of simulated time, or to the end.
+    pub fn advance(&mut self, seconds: f64) -> Result<(), RunError> {
+        let steps = (seconds / self.clock.dt).round().max(1.0) as usize;
+        for _ in 0..steps {
+            if self.finished {
+                break;
+            }
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// The stages that look at the world at the current step: faults, sensing,
+    /// sampling and, on a tick, estimation and metrics.
+    fn observe(&mut self) -> Result<(), RunError> {
+        let t = self.time();
+        let first_event = self.events.len();
+        self.field.advance_to(t);
+        self.faults.apply(t, &mut self.fleet, &mut self.ring, &mut self.active, &mut self.events);
+        if self.clock.is_sensor_step(self.step) {
+            self.sensing.read(t, &self.fleet, self.field.as_ref(), &self.active, &mut self.events);
+        }
+        if self.clock.is_sample_step(self.step) {
+            let labelled = self.sampling.step(
+                t,
+                &self.sensing,
+                &self.fleet,
+                self.field.as_ref(),
+                &mut self.ring,
+                &self.active,
+                &mut self.events,
+            );
+            self.estimation.ingest(labelled);
+            self.control.update_speeds(self.sampling.sampler(), &self.ring);
+        }
+        let ticked = self.clock.is_tick(self.step);
+        if ticked {
+            self.tick(t)?;
+        }
+        for k in first_event..self.events.len() {
+            self.notify(|o, sim| o.on_event(sim, &sim.events[k]))?;
+        }
+        if ticked {
+            self.notify(|o, sim| o.on_tick(sim))?;
+            self.ticks += 1;
+        }
+        Ok(())
+    }
+
+    /// Estimation and metrics at a tick.
+    fn tick(&mut self, t: f64) -> Result<(), RunError> {
+        let truth = match self.next_boundary.take() {
+            Some((step, poly)) if step == self.step => poly,
+            _ => self.field.polygon(t),
+        };
+        let distances = measure::boat_distances(&self.fleet, &self.active, &truth);
+        measure::check_lost(&distances, &truth, t)?;
+        let sampler = self.sampling.sampler();
+        let enclosed = sampler.enclosed_at().is_some();
+        let members = self.ring.members().to_vec();
+        let distribution = if enclosed {
+            distribution_errors(&members.iter().map(|&i| sampler.length(i)).collect::<Vec<_>>())
+        } else {
+            vec![]
+        };
+        let samples_in_windows = self.estimation.samples_in_windows(&self.ring);
+        let windows_full = self.estimation.windows_full(&self.ring);
+        self.estimation.update(t, self.ticks, enclosed, &mut self.ring);
+        let input = TickInput {
+            t,
+            tick: self.ticks,
+            truth: &truth,
+            distances: &distances,
+            distribution: &distribution,
+            enclosed,
+            total_variation: self.field.total_variation(t),
+            samples_in_windows,
+            windows_full,
+        };
+        self.metrics.measure(input, &self.estimation);
+        self.tick_state = Some(TickState { t, truth, distances, members, distribution });
+        let resent = self.ring.traffic().resent;
+        if resent > self.resent_reported {
+            let lost = resent - self.resent_reported;
+            self.events.push(Event::info(t, format!("{lost} ring messages lost and sent again")));
+            self.resent_reported = resent;
+        }
+        Ok(())
+    }
+
+    /// Call `f` on every observer, with the simulation to look at.
+    fn notify(
+        &mut self,
+        mut f: impl FnMut(&mut dyn Observer, &Simulation) -> Result<(), RunError>,
+    ) -> Result<(), RunError> {
+        let mut observers = std::mem::take(&mut self.observers);
+        let result = observers.iter_mut().try_for_each(|o| f(o.as_mut(), self));
+        self.observers = observers;
+        result
+    }
+
+    /// End the run here (e.g. on Ctrl-C); [`Simulation::finish`] still works.
+    pub fn stop_early(&mut self) -> Result<(), RunError> {
+        if self.finished {
+            return Ok(());
+        }
+        self.finished = true;
+        self.stopped_early = true;
+        self.events.push(Event::warning(self.time(), "run stopped early".into()));
+        let k = self.events.len() - 1;
+        self.notify(|o, sim| o.on_event(sim, &sim.events[k]))
+    }
+
+    /// Close the observers (the recording is written out) and return the results.
+    pub fn finish(mut self) -> Result<RunOutput, RunError> {
+        let mut out = self.take_output();
+        self.close_observers(&mut out)?;
+        out.summary = self.summary();
+        Ok(out)
+    }
+
+    /// Close the observers after an error, so that the recording so far is readable.
+    pub fn abandon(mut self) {
+        let mut out = self.take_output();
+        // The run has already failed; a second failure here would hide the first.
+        let _ = self.close_observers(&mut out);
+    }
+
+    fn take_output(&mut self) -> RunOutput {
+        RunOutput {
+            summary: self.summary(),
+            history: Vec::new(),
+            events: std::mem::take(&mut self.events),
+            final_samples: self.estimation.estimator().samples(&self.ring).copied().collect(),
+            warnings: self.warnings.clone(),
+        }
+    }
+
+    /// Every observer's `on_finish`, all of them even if one fails; the first error is returned.
+    fn close_observers(&mut self, out: &mut RunOutput) -> Result<(), RunError> {
+        let mut first_error = None;
+        for mut o in std::mem::take(&mut self.observers) {
+            if let Err(e) = o.on_finish(self, out) {
+                first_error.get_or_insert(e);
+            }
+        }
+        first_error.map_or(Ok(()), Err)
+    }
+}
+
+/// Read-only views of the current state.
+impl Simulation {
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.clock.time_of(self.step)
+    }
+
+    /// Index of the current physics step.
+    pub fn step_index(&self) -> usize {
+        self.step
+    }
+
+    pub fn clock(&self) -> &Clock {
+        &self.clock
+    }
+
+    pub fn is_finished(&self) -> bool {
+        self.finished
+    }
+
+    pub fn robots(&self) -> usize {
+        self.active.len()
+    }
+
+    /// Whether robot i is still in the water (not dropped out).
+    pub fn is_active(&self, i: usize) -> bool {
+        self.active[i]
+    }
+
+    /// Robot i's true pose and velocity.
+    pub fn true_state(&self, i: usize) -> BoatState {
+        self.fleet.state(i)
+    }
+
+    /// What robot i last sensed: its fix (None in a GPS outage), heading and dye reading.
+    pub fn sensed(&self, i: usize) -> Option<&Reading> {
+        self.sensing.reading(i)
+    }
+
+    pub fn fleet(&self) -> &Fleet {
+        &self.fleet
+    }
+
+    pub fn ring(&self) -> &RingNetwork {
+        &self.ring
+    }
+
+    pub fn sampler(&self) -> &CooperativeSampler {
+        self.sampling.sampler()
+    }
+
+    /// Robot i's true positions at its recent samples (`[recording] trail` seconds).
+    pub fn trail(&self, i: usize) -> impl Iterator<Item = DVec2> + '_ {
+        self.sampling.trail(i)
+    }
+
+    /// The true boundary now.
+    pub fn truth(&self) -> Vec<DVec2> {
+        match &self.tick_state {
+            Some(tick) if tick.t == self.time() => tick.truth.clone(),
+            _ => self.field.polygon(self.time()),
+        }
+    }
+
+    /// The water current at `p` now (without gusts).
+    pub fn current(&self, p: DVec2) -> DVec2 {
+        self.field.current(p, self.time())
+    }
+
+    /// The last tick's fit, if one was made then.
+    pub fn last_estimate(&self) -> Option<&Estimate> {
+        self.estimation.current()
+    }
+
+    /// γ̂ at the last tick's time, at `points` points.
+    pub fn estimate(&self, points: usize) -> Option<Vec<DVec2>> {
+        self.last_estimate().map(|e| e.fit.curve(e.t, points))
+    }
+
+    /// γ̂ at the last tick's time, with the predictive σ at each point.
+    pub fn estimate_with_sigma(&self, points: usize) -> Option<Vec<(DVec2, f64)>> {
+        self.last_estimate().map(|e| e.fit.curve_with_sigma(e.t, points))
+    }
+
+    /// The forecast made at the last tick, for its time + [`Simulation::forecast_horizon`].
+    pub fn forecast(&self, points: usize) -> Option<Vec<DVec2>> {
+        self.last_estimate().map(|e| e.fit.curve(e.t + self.estimation.horizon(), points))
+    }
+
+    /// The forecast horizon, s (a whole number of ticks).
+    pub fn forecast_horizon(&self) -> f64 {
+        self.estimation.horizon()
+    }
+
+    /// The last-lap polygon baseline of the last tick.
+    pub fn baseline(&self) -> Option<&[DVec2]> {
+        self.estimation.baseline()
+    }
+
+    /// The samples in the ring members' windows, with their robot.
+    pub fn window_samples(&self) -> impl Iterator<Item = (usize, &Sample)> + '_ {
+        let est = self.estimation.estimator();
+        self.ring.members().iter().flat_map(move |&i| est.window(i).samples().map(move |s| (i, s)))
+    }
+
+    /// The last tick's truth and errors.
+    pub fn last_tick(&self) -> Option<&TickState> {
+        self.tick_state.as_ref()
+    }
+
+    /// The metric row of the last tick.
+    pub fn last_row(&self) -> Option<&MetricRow> {
+        self.metrics.last_row()
+    }
+
+    /// Events so far.
+    pub fn events(&self) -> &[Event] {
+        &self.events
+    }
+
+    /// Where the boats started: (position, heading).
+    pub fn start_poses(&self) -> &[(DVec2, f64)] {
+        &self.start_poses
+    }
+
+    /// Advice about the scenario, found when the run was built.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// The summary so far.
+    pub fn summary(&self) -> Summary {
+        let s = &self.scenario;
+        let wall_s = self.wall.elapsed().as_secs_f64();
+        let t = self.time();
+        let traffic = self.ring.traffic();
+        let stats = self.metrics.stats();
+        Summary {
+            scenario: s.name.clone(),
+            robots: self.robots(),
+            seed: s.seed,
+            mode: s.fleet.mode.as_str().to_string(),
+            duration_s: t,
+            wall_s,
+            realtime_factor: if wall_s > 0.0 { t / wall_s } else { f64::INFINITY },
+            enclosed_at_s: self.sampler().enclosed_at(),
+            samples: self.sampling.labelled(),
+            ring_messages: traffic.messages,
+            ring_bytes: traffic.bytes,
+            ring_resent: traffic.resent,
+            delta: stats.delta.summary(),
+            forecast_delta: stats.forecast_delta.summary(),
+            baseline_delta: stats.baseline_delta.summary(),
+            tracking_error_m: stats.tracking_error.summary(),
+            distribution_error: stats.distribution_error.summary(),
+            forecast_horizon_s: self.estimation.horizon(),
+            active_robots: self.active.iter().filter(|a| **a).count(),
+            stopped_early: self.stopped_early,
+        }
+    }
+}

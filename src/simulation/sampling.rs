@@ -1,0 +1,110 @@
+//! Stage: samples and the ring protocol. Every `sample_period`, each boat on the
+//! edge offers its fix and ż; the cooperative sampler (Secs. 3 and 4) cuts the
+//! paths, encloses the boundary and labels samples with s over the ring.
+
+use std::collections::VecDeque;
+
+use super::event::Event;
+use super::fleet::Fleet;
+use super::sensing::SensingStage;
+use crate::comms::RingNetwork;
+use crate::estimation::Sample;
+use crate::field::BoundaryField;
+use crate::geometry::DVec2;
+use crate::sampling::{CooperativeSampler, Observation, SamplingEvent};
+use crate::scenario::{BoundaryVelocity, Scenario};
+
+pub struct SamplingStage {
+    sampler: CooperativeSampler,
+    zdot_mode: BoundaryVelocity,
+    last_fix: Vec<Option<(f64, DVec2)>>,
+    /// Each boat's true position at its recent samples, for drawing.
+    trails: Vec<VecDeque<DVec2>>,
+    trail_len: usize,
+    /// Samples labelled so far.
+    labelled: usize,
+}
+
+impl SamplingStage {
+    pub fn new(s: &Scenario) -> Self {
+        let n = s.robots();
+        let cut_radius =
+            4.0 * s.fleet.speed * s.sample_period + 3.0 * (s.sensing.gps_noise + s.sensing.gps_bias);
+        Self {
+            sampler: CooperativeSampler::new(n, cut_radius),
+            zdot_mode: s.boundary_velocity(),
+            last_fix: vec![None; n],
+            trails: vec![VecDeque::new(); n],
+            trail_len: ((s.recording.trail / s.sample_period).ceil() as usize).max(2),
+            labelled: 0,
+        }
+    }
+
+    /// One sample period at `t`. Returns (robot, sample) for every sample that now
+    /// carries an s.
+    pub fn step(
+        &mut self,
+        t: f64,
+        sensing: &SensingStage,
+        fleet: &Fleet,
+        field: &dyn BoundaryField,
+        ring: &mut RingNetwork,
+        active: &[bool],
+        events: &mut Vec<Event>,
+    ) -> Vec<(usize, Sample)> {
+        let n = self.last_fix.len();
+        let mut obs: Vec<Option<Observation>> = vec![None; n];
+        for i in (0..n).filter(|&i| active[i] && sensing.on_edge(i, t)) {
+            let Some(fix) = sensing.reading(i).and_then(|r| r.fix) else {
+                continue;
+            };
+            let zdot = self.zdot(i, t, fix, fleet, field);
+            self.last_fix[i] = Some((t, fix));
+            obs[i] = Some(Observation { t, p: fix, zdot });
+            self.trails[i].push_back(fleet.state(i).position);
+            if self.trails[i].len() > self.trail_len {
+                self.trails[i].pop_front();
+            }
+        }
+        let mut sampling_events = Vec::new();
+        let labelled = self.sampler.step(&obs, ring, &mut sampling_events);
+        self.labelled += labelled.len();
+        for e in sampling_events {
+            let SamplingEvent::Enclosed { t: te } = e;
+            events.push(Event::info(
+                t,
+                format!("boundary enclosed at t = {te:.1} s; curve parameterized (eq. 5)"),
+            ));
+        }
+        labelled
+    }
+
+    /// ż at a fix: the field's, or the perpendicular of the boat's own track (Sec. 2.3).
+    fn zdot(&self, i: usize, t: f64, fix: DVec2, fleet: &Fleet, field: &dyn BoundaryField) -> DVec2 {
+        match self.zdot_mode {
+            BoundaryVelocity::Measured => field.normal_velocity(fix, t),
+            BoundaryVelocity::Perpendicular => {
+                let v = match self.last_fix[i] {
+                    Some((t0, p0)) if t > t0 => (fix - p0) / (t - t0),
+                    _ => {
+                        let h = fleet.state(i).heading;
+                        DVec2::new(h.cos(), h.sin())
+                    }
+                };
+                DVec2::new(v.y, -v.x)
+            }
+        }
+    }
+
+    pub fn sampler(&self) -> &CooperativeSampler {
+        &self.sampler
+    }
+
+    pub fn trail(&self, i: usize) -> impl Iterator<Item = DVec2> + '_ {
+        self.trails[i].iter().copied()
+    }
+
+    pub fn labelled(&self) -> usize {
+        self.labelled
+    }
+}
