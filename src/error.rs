@@ -112,3 +112,30 @@ pub fn check_count(field: &str, value: i64, lo: i64, hi: i64) -> InputResult<usi
     }
     Ok(value as usize)
 }
+
+/// Read a CSV file's header line. An empty file, and a name given twice (whose later
+/// column would silently replace the earlier one), are errors. `wanted` describes the
+/// file's layout for the empty-file message.
+pub fn csv_header<R: std::io::Read>(
+    rdr: &mut csv::Reader<R>,
+    path: &Path,
+    wanted: &str,
+) -> InputResult<csv::StringRecord> {
+    let headers = rdr
+        .headers()
+        .map_err(|e| InputError::in_file(path, "line 1", format!("cannot read the header: {e}")))?
+        .clone();
+    if headers.iter().all(str::is_empty) {
+        return Err(InputError::new(Some(path), None, format!("the file is empty; expected {wanted}")));
+    }
+    for (j, name) in headers.iter().enumerate() {
+        if headers.iter().take(j).any(|n| n == name) {
+            return Err(InputError::in_file(
+                path,
+                "line 1",
+                format!("column `{name}` appears twice; each column may appear only once"),
+            ));
+        }
+    }
+    Ok(headers)
+}

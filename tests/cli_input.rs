@@ -206,3 +206,50 @@ fn a_window_too_short_for_the_time_fit_is_warned_about() {
         "{err}"
     );
 }
+
+/// Run `fit` on `csv` written to a temp file; return (success, stdout, stderr, path).
+fn fit_text(tag: &str, csv: &str, args: &[&str]) -> (bool, String, String, std::path::PathBuf) {
+    let dir = common::tempdir(tag);
+    let path = dir.join("samples.csv");
+    std::fs::write(&path, csv).unwrap();
+    let out = bin().arg("fit").arg(&path).args(args).output().unwrap();
+    let text = |b: &[u8]| String::from_utf8_lossy(b).to_string();
+    (out.status.success(), text(&out.stdout), text(&out.stderr), path)
+}
+
+#[test]
+fn fit_rejects_a_repeated_column_by_name() {
+    let (ok, _, err, path) = fit_text("fit-dup", "t,s,x,y,x\n0,0,1,1,5\n", &["--at", "0"]);
+    assert!(!ok);
+    assert_one_clear_line(&err, &path, "line 1");
+    assert!(err.contains("column `x` appears twice; each column may appear only once"), "{err}");
+}
+
+#[test]
+fn a_repeated_column_in_a_contour_csv_is_rejected_by_name() {
+    let dir = common::tempdir("contour-dup");
+    std::fs::write(dir.join("c.csv"), "t,x,y,y\n0,0,0,0\n0,1,0,0\n0,1,1,1\n").unwrap();
+    let path = dir.join("s.toml");
+    std::fs::write(&path, recorded_scenario("c.csv")).unwrap();
+    let out = bin().arg("run").arg(&path).arg("--quiet").current_dir(&dir).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("c.csv: line 1: column `y` appears twice; each column may appear only once"),
+        "{err}"
+    );
+}
+
+#[test]
+fn fit_says_an_empty_file_is_empty() {
+    let (ok, _, err, path) = fit_text("fit-empty", "", &["--at", "0"]);
+    assert!(!ok);
+    assert_eq!(
+        err.trim(),
+        format!(
+            "error: {}: the file is empty; expected a header `t,s,x,y[,robot]` and one sample per line",
+            path.display()
+        )
+    );
+}

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use super::Sample;
-use crate::error::{InputError, InputResult};
+use crate::error::{InputError, InputResult, csv_header};
 use crate::geometry::DVec2;
 
 const REQUIRED: [&str; 4] = ["t", "s", "x", "y"];
@@ -16,10 +16,7 @@ pub fn read_samples(path: &Path) -> InputResult<Vec<Sample>> {
 
 pub fn parse_samples(reader: impl std::io::Read, path: &Path) -> InputResult<Vec<Sample>> {
     let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).flexible(true).from_reader(reader);
-    let headers = rdr
-        .headers()
-        .map_err(|e| InputError::in_file(path, "line 1", format!("cannot read the header: {e}")))?
-        .clone();
+    let headers = csv_header(&mut rdr, path, "a header `t,s,x,y[,robot]` and one sample per line")?;
     let mut index = [usize::MAX; 4];
     for (j, name) in headers.iter().enumerate() {
         match REQUIRED.iter().position(|r| *r == name) {
@@ -97,5 +94,28 @@ mod tests {
         assert!(e.to_string().contains("missing column `y`"));
         let e = parse_samples("t,s,x,y\n1,2,3\n".as_bytes(), Path::new("a.csv")).unwrap_err();
         assert!(e.to_string().contains("line 2"), "{e}");
+    }
+
+    #[test]
+    fn a_repeated_column_is_named_not_overwritten() {
+        for (header, name) in [("t,s,x,y,x", "x"), ("robot,t,s,x,y,robot", "robot"), ("t,t,s,x,y", "t")] {
+            let csv = format!("{header}\n0,0,1,1,2,3\n");
+            let e = parse_samples(csv.as_bytes(), Path::new("a.csv")).unwrap_err().to_string();
+            assert_eq!(
+                e,
+                format!("a.csv: line 1: column `{name}` appears twice; each column may appear only once")
+            );
+        }
+    }
+
+    #[test]
+    fn an_empty_file_says_so() {
+        for text in ["", "\n", "  \n\n"] {
+            let e = parse_samples(text.as_bytes(), Path::new("a.csv")).unwrap_err().to_string();
+            assert_eq!(
+                e, "a.csv: the file is empty; expected a header `t,s,x,y[,robot]` and one sample per line",
+                "{text:?}"
+            );
+        }
     }
 }

@@ -13,7 +13,7 @@ use std::path::Path;
 
 use super::BoundaryField;
 use super::contour::Contour;
-use crate::error::{InputError, InputResult};
+use crate::error::{InputError, InputResult, csv_header};
 use crate::geometry::DVec2;
 
 /// One recorded contour at one time.
@@ -31,10 +31,7 @@ pub fn read_frames(path: &Path) -> InputResult<Vec<Frame>> {
 
 pub fn parse_frames(reader: impl std::io::Read, path: &Path) -> InputResult<Vec<Frame>> {
     let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(reader);
-    let headers = rdr
-        .headers()
-        .map_err(|e| InputError::in_file(path, "line 1", format!("cannot read the header: {e}")))?
-        .clone();
+    let headers = csv_header(&mut rdr, path, "a header `t,x,y` and one contour vertex per line")?;
     let names: Vec<&str> = headers.iter().collect();
     if names != ["t", "x", "y"] {
         return Err(InputError::in_file(
@@ -256,6 +253,20 @@ mod tests {
         assert!(e.contains("header must be `t,x,y`"), "{e}");
         let e = parse_frames("t,x,y\n0,0,0\n0,1,0\n".as_bytes(), Path::new("c.csv")).unwrap_err().to_string();
         assert!(e.contains("at least 3 vertices"), "{e}");
+    }
+
+    #[test]
+    fn rejects_a_repeated_column_and_an_empty_file() {
+        for (header, name) in [("t,x,y,x", "x"), ("t,x,x", "x"), ("t,t,x,y", "t")] {
+            let csv = format!("{header}\n0,0,0,0\n");
+            let e = parse_frames(csv.as_bytes(), Path::new("c.csv")).unwrap_err().to_string();
+            assert_eq!(
+                e,
+                format!("c.csv: line 1: column `{name}` appears twice; each column may appear only once")
+            );
+        }
+        let e = parse_frames("".as_bytes(), Path::new("c.csv")).unwrap_err().to_string();
+        assert_eq!(e, "c.csv: the file is empty; expected a header `t,x,y` and one contour vertex per line");
     }
 
     #[test]
