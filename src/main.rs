@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use boundary_fleet::error::InputError;
+use boundary_fleet::error::{InputError, check_count};
 use boundary_fleet::estimation::{Basis, TimeScaling, batch, samples_csv};
 use boundary_fleet::recording::Sinks;
 use boundary_fleet::recording::inspect::read_rrd;
@@ -61,14 +61,15 @@ enum Command {
     /// Fit the curve model to samples (t,s,x,y[,robot]) and print the curve at time T.
     Fit {
         samples: PathBuf,
-        #[arg(long, default_value_t = 10)]
-        fourier: usize,
-        #[arg(long, default_value_t = 2)]
-        poly: usize,
+        // Signed, so that a negative value gets the range message rather than clap's.
+        #[arg(long, default_value_t = 10, allow_negative_numbers = true)]
+        fourier: i64,
+        #[arg(long, default_value_t = 2, allow_negative_numbers = true)]
+        poly: i64,
         #[arg(long, allow_negative_numbers = true)]
         at: f64,
-        #[arg(long, default_value_t = 400)]
-        points: usize,
+        #[arg(long, default_value_t = 400, allow_negative_numbers = true)]
+        points: i64,
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -234,23 +235,15 @@ fn resolved(s: &Scenario) -> String {
 
 fn fit(
     samples: &Path,
-    fourier: usize,
-    poly: usize,
+    fourier: i64,
+    poly: i64,
     at: f64,
-    points: usize,
+    points: i64,
     out: Option<&Path>,
 ) -> Result<(), String> {
-    if fourier > 64 {
-        return Err(
-            InputError::arg("--fourier", format!("must be between 0 and 64 (got {fourier})")).to_string()
-        );
-    }
-    if poly > 6 {
-        return Err(InputError::arg("--poly", format!("must be between 0 and 6 (got {poly})")).to_string());
-    }
-    if points == 0 {
-        return Err(InputError::arg("--points", "must be at least 1").to_string());
-    }
+    let fourier = check_count("--fourier", fourier, 0, 64).map_err(|e| e.to_string())?;
+    let poly = check_count("--poly", poly, 0, 6).map_err(|e| e.to_string())?;
+    let points = check_count("--points", points, 1, 100_000).map_err(|e| e.to_string())?;
     if !at.is_finite() {
         return Err(InputError::arg("--at", "must be a finite time").to_string());
     }

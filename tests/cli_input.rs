@@ -253,3 +253,18 @@ fn fit_says_an_empty_file_is_empty() {
         )
     );
 }
+
+#[test]
+fn fit_gives_range_errors_for_negative_and_large_counts() {
+    for (args, want) in [
+        (["--fourier", "-1"], "--fourier: must be an integer between 0 and 64 (got -1)"),
+        (["--fourier", "65"], "--fourier: must be an integer between 0 and 64 (got 65)"),
+        (["--poly", "-2"], "--poly: must be an integer between 0 and 6 (got -2)"),
+        (["--points", "0"], "--points: must be an integer between 1 and 100000 (got 0)"),
+    ] {
+        let (ok, _, err, _) =
+            fit_text("fit-range", "t,s,x,y\n0,0,1,1\n", &[&args[..], &["--at", "0"]].concat());
+        assert!(!ok, "{args:?}");
+        assert_eq!(err.trim(), format!("error: {want}"), "{args:?}");
+    }
+}
