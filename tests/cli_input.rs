@@ -218,6 +218,22 @@ fn fit_text(tag: &str, csv: &str, args: &[&str]) -> (bool, String, String, std::
 }
 
 #[test]
+fn fit_refuses_the_ill_conditioned_fit_of_issue_17() {
+    let mut csv = String::from("t,s,x,y,robot\n");
+    for (k, s) in common::three_robots_on_the_paper_boundary(0.016).iter().enumerate() {
+        csv.push_str(&format!("{},{},{},{},{}\n", s.t, s.s, s.p.x, s.p.y, k % 3));
+    }
+    let (ok, stdout, err, path) = fit_text("fit-ill", &csv, &["--at", "20"]);
+    assert!(!ok, "{stdout}");
+    assert!(stdout.is_empty(), "no curve with σ = 0: {stdout}");
+    assert_one_clear_line(&err, &path, "rank-deficient to working precision");
+    assert!(
+        err.contains("smallest singular value is 4.9e-11 of its largest, under the rank tolerance 1e-8"),
+        "{err}"
+    );
+}
+
+#[test]
 fn fit_rejects_a_repeated_column_by_name() {
     let (ok, _, err, path) = fit_text("fit-dup", "t,s,x,y,x\n0,0,1,1,5\n", &["--at", "0"]);
     assert!(!ok);

@@ -1,13 +1,16 @@
 //! The estimator against independent references: batch least squares by SVD, an
 //! exactly representable curve, and the order-independence of ring fusion.
 
+mod common;
+
 use boundary_fleet::comms::RingNetwork;
 use boundary_fleet::estimation::fusion::fuse;
 use boundary_fleet::estimation::rls::Rls;
 use boundary_fleet::estimation::window::RobotWindow;
-use boundary_fleet::estimation::{Basis, Information, Sample, TimeScaling, batch};
+use boundary_fleet::estimation::{Basis, FitError, Information, Sample, TimeScaling, batch};
 use boundary_fleet::geometry::DVec2;
 use boundary_fleet::metrics::delta;
+use nalgebra::{Cholesky, DMatrix, DVector};
 use proptest::prelude::*;
 use std::f64::consts::TAU;
 
@@ -227,4 +230,104 @@ fn the_curve_does_not_depend_on_the_internal_time_scaling() {
             assert!((*pa - pb).length() < 1e-9 * pa.length(), "t={t}");
         }
     }
+}
+
+/// The design matrix, one row h(t,s)ᵀ per sample.
+fn design(basis: &Basis, data: &[Sample]) -> DMatrix<f64> {
+    let mut x = DMatrix::zeros(data.len(), basis.dim());
+    for (i, s) in data.iter().enumerate() {
+        x.row_mut(i).copy_from_slice(&basis.eval_vec(s.t, s.s));
+    }
+    x
+}
+
+/// ‖R⁻ᵀh‖ = √(hᵀ(XᵀX)⁻¹h) from a Householder QR of X: a route to the predictive σ
+/// that shares nothing with the SVD, and never forms XᵀX.
+fn qr_spread(x: &DMatrix<f64>, h: &DVector<f64>) -> f64 {
+    x.clone().qr().r().tr_solve_upper_triangular(h).expect("R has a non-zero diagonal").norm()
+}
+
+#[test]
+fn an_ill_conditioned_fit_is_refused_not_reported_certain() {
+    // Issue 17: σ_min/σ_max just above the old tolerance of 1e-11. The Cholesky of XᵀX
+    // failed there, and σ fell back to 0 beside x of ±1e8 m.
+    let data = common::three_robots_on_the_paper_boundary(0.016);
+    let basis = Basis::new(10, 2, TimeScaling::covering(data.iter().map(|s| s.t)));
+    let x = design(&basis, &data);
+    assert!(Cholesky::new(x.tr_mul(&x)).is_none());
+    match batch::fit(&basis, &data, None) {
+        Err(e @ FitError::BelowRankTolerance { ratio, tolerance, dim }) => {
+            assert!(ratio > 1e-11 && ratio < 1e-10, "{ratio}");
+            assert_eq!((tolerance, dim), (batch::RANK_TOLERANCE, 63));
+            let text = e.to_string();
+            assert!(
+                text.contains(&format!("{ratio:.1e} of its largest, under the rank tolerance 1e-8")),
+                "{text}"
+            );
+        }
+        other => panic!("expected a rank error, got {other:?}"),
+    }
+}
+
+#[test]
+fn predictive_sigma_comes_from_the_fits_own_svd() {
+    // Conditioned just well enough to be fitted (σ_min/σ_max = 3.2e-8): the SVD's σ must
+    // match the QR reference, where a separate Cholesky of XᵀX is already off by 0.5 %.
+    let data = common::three_robots_on_the_paper_boundary(0.022);
+    let basis = Basis::new(10, 2, TimeScaling::covering(data.iter().map(|s| s.t)));
+    let fit = batch::fit(&basis, &data, None).unwrap();
+    let x = design(&basis, &data);
+    let normal = Cholesky::new(x.tr_mul(&x)).unwrap();
+    let (mut worst_svd, mut worst_normal, mut widest) = (0.0f64, 0.0f64, 0.0f64);
+    for j in 0..400 {
+        let s = j as f64 / 400.0;
+        let h = DVector::from_vec(basis.eval_vec(20.0, s));
+        let reference = fit.sigma() * qr_spread(&x, &h);
+        let sigma = fit.predictive_sigma(20.0, s);
+        assert!(sigma > 0.0, "s={s}");
+        worst_svd = worst_svd.max((sigma / reference - 1.0).abs());
+        let from_normal = fit.sigma() * normal.l().solve_lower_triangular(&h).unwrap().norm();
+        worst_normal = worst_normal.max((from_normal / reference - 1.0).abs());
+        widest = widest.max(sigma);
+    }
+    assert!(worst_svd < 1e-7, "SVD σ vs QR: {worst_svd:e}");
+    assert!(worst_normal > 1e-3, "the normal equations would pass too: {worst_normal:e}");
+    // Where the samples leave the curve open, σ says so: far beyond the residual scatter.
+    assert!(widest > 1e4 * fit.sigma(), "{widest} vs {}", fit.sigma());
+}
+
+#[test]
+fn the_online_sigma_band_widens_where_the_ridge_fills_in() {
+    // The issue's samples, fused around the ring of three robots: P is singular to working
+    // precision, so the online fit takes the ridge, and σ comes from that ridged factor.
+    let data = common::three_robots_on_the_paper_boundary(0.016);
+    let basis = Basis::new(10, 2, TimeScaling::covering(data.iter().map(|s| s.t)));
+    let mut windows: Vec<RobotWindow> = (0..3).map(|_| RobotWindow::new(50, 1.0, basis)).collect();
+    for (k, s) in data.iter().enumerate() {
+        windows[k % 3].push(*s);
+    }
+    let mut ring = RingNetwork::new(3, 0.0, 1);
+    let sum = fuse(0, &mut ring, |r| windows[r].information(), basis.dim());
+    let (_, ridge) = sum.factor().unwrap();
+    assert!(ridge > 0.0);
+    let fit = sum.solve(&basis).unwrap();
+    // Reference: ridge regression as least squares on X stacked over √ρ I, by QR.
+    let x = design(&basis, &data);
+    let d = basis.dim();
+    let mut stacked = x.clone().resize_vertically(data.len() + d, 0.0);
+    for i in 0..d {
+        stacked[(data.len() + i, i)] = ridge.sqrt();
+    }
+    let (mut worst, mut lo, mut hi) = (0.0f64, f64::INFINITY, 0.0f64);
+    for (j, (p, sigma)) in fit.curve_with_sigma(20.0, 400).into_iter().enumerate() {
+        let h = DVector::from_vec(basis.eval_vec(20.0, j as f64 / 400.0));
+        let reference = fit.sigma() * qr_spread(&stacked, &h);
+        worst = worst.max((sigma / reference - 1.0).abs());
+        assert!(p.is_finite());
+        lo = lo.min(sigma);
+        hi = hi.max(sigma);
+    }
+    assert!(worst < 1e-4, "online σ vs ridge reference: {worst:e}");
+    assert!(lo > 0.0);
+    assert!(hi > 1e4 * fit.sigma(), "{hi} vs {}", fit.sigma());
 }

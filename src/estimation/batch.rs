@@ -2,16 +2,21 @@
 //!
 //! This is the reference the recursive and ring-fused fits are checked against.
 //! SVD (rather than the normal equations) keeps it accurate even when P is
-//! poorly conditioned.
+//! poorly conditioned, and the same SVD gives the predictive σ.
 
-use nalgebra::{Cholesky, DMatrix};
+use nalgebra::DMatrix;
 
 use super::basis::Basis;
-use super::curve::CurveFit;
+use super::curve::{CurveFit, Spread};
 use super::{FitError, Sample};
 
-/// Singular values below this fraction of the largest count as zero.
-const RANK_TOLERANCE: f64 = 1e-11;
+/// The rank rule: a fit is refused when the smallest singular value of the design
+/// matrix X is below this fraction of the largest. Relative, so units and sample
+/// counts do not move it. It sits at about √ε: beyond it P = XᵀX, which the online
+/// estimator and the ring's messages carry, is singular to working precision
+/// (κ(P) = κ(X)² > 1/ε), and noise along the weakest direction is amplified more than
+/// 10⁸-fold, so the samples do not determine the curve there.
+pub const RANK_TOLERANCE: f64 = 1e-8;
 
 /// Fit C̃ to `samples` with optional per-sample weights.
 pub fn fit(basis: &Basis, samples: &[Sample], weights: Option<&[f64]>) -> Result<CurveFit, FitError> {
@@ -35,13 +40,18 @@ pub fn fit(basis: &Basis, samples: &[Sample], weights: Option<&[f64]>) -> Result
     let svd = x.clone().svd(true, true);
     let smax = svd.singular_values.max();
     let smin = svd.singular_values.min();
-    if !(smax > 0.0) || smin < RANK_TOLERANCE * smax {
-        return Err(FitError::RankDeficient);
+    let ratio = if smax > 0.0 { smin / smax } else { 0.0 };
+    if ratio.is_nan() || ratio < RANK_TOLERANCE {
+        return Err(FitError::BelowRankTolerance { ratio, tolerance: RANK_TOLERANCE, dim: d });
     }
     let c = svd.solve(&y, 0.0).map_err(|_| FitError::RankDeficient)?;
     let resid = &y - &x * &c;
     let rss = resid.norm_squared();
     let dof = (2 * k).saturating_sub(2 * d).max(1);
-    let factor = Cholesky::new(x.transpose() * &x);
-    Ok(CurveFit::new(*basis, c, factor, (rss / dof as f64).sqrt(), k))
+    // Σ⁻¹Vᵀ: row i of Vᵀ divided by σᵢ.
+    let mut whiten = svd.v_t.ok_or(FitError::RankDeficient)?;
+    for (mut row, s) in whiten.row_iter_mut().zip(svd.singular_values.iter()) {
+        row /= *s;
+    }
+    Ok(CurveFit::new(*basis, c, Spread::Svd(whiten), (rss / dof as f64).sqrt(), k))
 }

@@ -9,24 +9,32 @@ use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
 use super::basis::Basis;
 use crate::geometry::DVec2;
 
+/// What hᵀP⁻¹h is computed from: the factorisation the fit itself was solved with, so
+/// that σ and C̃ always agree on which directions the data determine. (A separate
+/// Cholesky of P = XᵀX squares X's condition number and fails exactly when the
+/// fit is poorly determined, which is when σ matters most.)
+#[derive(Debug, Clone)]
+pub enum Spread {
+    /// Σ⁻¹Vᵀ from the SVD X = UΣVᵀ of the weighted design matrix: P = VΣ²Vᵀ, so
+    /// hᵀP⁻¹h = ‖Σ⁻¹Vᵀh‖².
+    Svd(DMatrix<f64>),
+    /// From P = LLᵀ of the information form (with its ridge, if one was added):
+    /// hᵀP⁻¹h = ‖L⁻¹h‖², one triangular solve.
+    Cholesky(Cholesky<f64, Dyn>),
+}
+
 #[derive(Debug, Clone)]
 pub struct CurveFit {
     basis: Basis,
     c: DMatrix<f64>,
-    factor: Option<Cholesky<f64, Dyn>>,
+    spread: Spread,
     sigma: f64,
     count: usize,
 }
 
 impl CurveFit {
-    pub fn new(
-        basis: Basis,
-        c: DMatrix<f64>,
-        factor: Option<Cholesky<f64, Dyn>>,
-        sigma: f64,
-        count: usize,
-    ) -> Self {
-        Self { basis, c, factor, sigma, count }
+    pub fn new(basis: Basis, c: DMatrix<f64>, spread: Spread, sigma: f64, count: usize) -> Self {
+        Self { basis, c, spread, sigma, count }
     }
 
     pub fn basis(&self) -> &Basis {
@@ -90,13 +98,17 @@ impl CurveFit {
             .collect()
     }
 
-    /// σ √(hᵀP⁻¹h) at (t, s); 0 when the fit carries no factor.
-    /// With P = LLᵀ, hᵀP⁻¹h = ‖L⁻¹h‖², one triangular solve.
+    /// σ √(hᵀP⁻¹h) at (t, s).
     pub fn predictive_sigma(&self, t: f64, s: f64) -> f64 {
-        let Some(ch) = &self.factor else { return 0.0 };
-        let mut v = DVector::from_vec(self.basis.eval_vec(t, s));
-        ch.l_dirty().solve_lower_triangular_mut(&mut v);
-        self.sigma * v.norm()
+        let mut h = DVector::from_vec(self.basis.eval_vec(t, s));
+        let norm = match &self.spread {
+            Spread::Svd(whiten) => (whiten * h).norm(),
+            Spread::Cholesky(ch) => {
+                ch.l_dirty().solve_lower_triangular_mut(&mut h);
+                h.norm()
+            }
+        };
+        self.sigma * norm
     }
 
     /// K points with their predictive σ.

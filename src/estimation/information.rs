@@ -8,7 +8,7 @@
 use nalgebra::{Cholesky, DMatrix, Dyn};
 
 use super::basis::Basis;
-use super::curve::CurveFit;
+use super::curve::{CurveFit, Spread};
 use super::{FitError, Sample};
 use crate::geometry::DVec2;
 
@@ -115,7 +115,7 @@ impl Information {
         Cholesky::new(p).map(|ch| (ch, ridge)).ok_or(FitError::RankDeficient)
     }
 
-    /// C̃ = P⁻¹ q (eq. 17), with σ from the residuals.
+    /// C̃ = P⁻¹ q (eq. 17), with σ from the residuals and the spread from the same factor.
     pub fn solve(&self, basis: &Basis) -> Result<CurveFit, FitError> {
         let (ch, _ridge) = self.factor()?;
         let c = ch.solve(&self.q);
@@ -123,11 +123,16 @@ impl Information {
         let rss = (self.yy - (c.transpose() * &self.q).trace()).max(0.0);
         let dof = (2 * self.count).saturating_sub(2 * self.dim()).max(1);
         let sigma = (rss / dof as f64).sqrt();
-        Ok(CurveFit::new(*basis, c, Some(ch), sigma, self.count))
+        Ok(CurveFit::new(*basis, c, Spread::Cholesky(ch), sigma, self.count))
     }
 }
 
-/// Reject factors whose pivots span more than ~13 orders of magnitude in P.
+/// Reject factors whose pivots span more than ~13 orders of magnitude in P. The pivots
+/// of L lie between X's smallest and largest singular values, so this is the
+/// information form's counterpart of [`super::batch::RANK_TOLERANCE`]: pivots under
+/// about 3e-7 of the largest. Below it the ridge keeps C̃ finite, and σ comes from the
+/// same ridged factor: the ridge's posterior, wide along the directions the samples
+/// leave to the ridge.
 fn well_conditioned(ch: &Cholesky<f64, Dyn>) -> bool {
     let l = ch.l_dirty();
     let d = l.nrows();

@@ -41,4 +41,11 @@ pub enum FitError {
     TooFewSamples { got: usize, need: usize },
     #[error("the design matrix is rank-deficient (samples do not cover enough distinct s and t values)")]
     RankDeficient,
+    #[error(
+        "the design matrix is rank-deficient to working precision: its smallest singular value is \
+         {ratio:.1e} of its largest, under the rank tolerance {tolerance:e} (the samples do not cover \
+         enough distinct s and t values for D = {dim} terms; use fewer terms or samples spread over \
+         more of s and t)"
+    )]
+    BelowRankTolerance { ratio: f64, tolerance: f64, dim: usize },
 }

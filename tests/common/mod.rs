@@ -37,3 +37,19 @@ pub fn tempdir(tag: &str) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// 150 exact samples of the paper's boundary over t ∈ [0, 22.35] s: three robots a
+/// third of the curve apart take turns every 0.15 s, each moving along s at `ds_dt`
+/// per second. At 0.016 (a third of a lap each) the design matrix for M = 10, N = 2
+/// has σ_min/σ_max = 4.9e-11, the ill-conditioned case of issue 17; faster robots
+/// cover more of (s, t) and condition it better.
+pub fn three_robots_on_the_paper_boundary(ds_dt: f64) -> Vec<boundary_fleet::estimation::Sample> {
+    let field = boundary_fleet::field::analytic::AnalyticPaperField::default();
+    (0..150)
+        .map(|k| {
+            let t = 0.15 * k as f64;
+            let s = (k % 3) as f64 / 3.0 + ds_dt * t;
+            boundary_fleet::estimation::Sample { t, s, p: field.gamma(t, s) }
+        })
+        .collect()
+}
