@@ -212,7 +212,9 @@ fn a_window_too_short_for_the_time_fit_is_warned_about() {
     let dir = common::tempdir("short-window");
     let text = std::fs::read_to_string(common::repo().join("scenarios/advected-dye.toml")).unwrap();
     let path = dir.join("short.toml");
-    std::fs::write(&path, text.replace("window = 200", "window = 60")).unwrap();
+    assert!(text.contains("window = 600"));
+    // 180 samples of the fleet, 60 s of three boats: 1.3 passes of the boundary.
+    std::fs::write(&path, text.replace("window = 600", "window = 180")).unwrap();
     let out = bin()
         .arg("run")
         .arg(&path)

@@ -37,15 +37,15 @@ fn check_delta_bound(robots: usize, window: i64, bound: f64) {
 /// Paper Fig. 5: "even in the worst case for n = 3 robots the error is below 6.0%".
 #[test]
 fn three_robots_keep_delta_below_six_percent() {
-    check_delta_bound(3, 133, 0.06);
+    check_delta_bound(3, 399, 0.06);
 }
 
 /// Paper Fig. 5: "seven robots are enough to keep the prediction error smaller than 1.0%".
-/// The window is 70 samples per robot (35 s, 490 samples in all): long enough that the
+/// The window is 490 samples in all (70 per robot, 35 s): long enough that the
 /// robots' spacing has settled when it first fills.
 #[test]
 fn seven_robots_keep_delta_below_one_percent() {
-    check_delta_bound(7, 70, 0.01);
+    check_delta_bound(7, 490, 0.01);
 }
 
 /// Paper Fig. 4: the distribution error converges and stays bounded, and is

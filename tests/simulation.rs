@@ -7,6 +7,7 @@ use std::sync::{Arc, Mutex};
 
 use boundary_fleet::metrics::stats::StatsSummary;
 use boundary_fleet::runner::{self, RunOptions};
+use boundary_fleet::scenario::ForecastModel;
 use boundary_fleet::simulation::{Event, Observer, RunError, RunOutput, Simulation, Summary};
 
 /// Relative agreement asked of pinned figures: they were printed with full precision.
@@ -48,19 +49,28 @@ fn assert_pinned(s: &Summary, p: &Pinned) {
     assert_stats("distribution_error", &s.distribution_error, p.distribution_error);
 }
 
+/// The scenario with the paper's polynomial forecast, as it was shipped.
+fn with_paper_model(name: &str) -> boundary_fleet::scenario::Scenario {
+    let mut s = common::scenario(name);
+    s.estimator.forecast_model = ForecastModel::Polynomial;
+    s
+}
+
 /// Figures of `boundary-fleet run scenarios/paper-analytic.toml --summary`, printed
-/// by the last version before the run became a `Simulation` (commit bbb44cd).
+/// by the last version before the run became a `Simulation` (commit bbb44cd), with
+/// the paper's polynomial forecast. Ring traffic is larger since estimates start
+/// before the windows are full (issue 11): its figures are today's.
 #[test]
 fn paper_analytic_summary_is_unchanged() {
-    let out = runner::run(&common::scenario("paper-analytic"), &RunOptions::default()).unwrap();
+    let out = runner::run(&with_paper_model("paper-analytic"), &RunOptions::default()).unwrap();
     assert_eq!(out.summary.duration_s, 420.0);
     assert_pinned(
         &out.summary,
         &Pinned {
             enclosed_at_s: 17.0,
             samples: 2470,
-            ring_messages: 8713,
-            ring_bytes: 35312065,
+            ring_messages: 9085,
+            ring_bytes: 41692609,
             delta: [0.01332506582465623, 0.02728965574887538, 0.011804516105880028],
             forecast_delta: [0.18811113703561208, 0.39537621194638733, 0.0539362535610105],
             baseline_delta: [0.07273765877781299, 0.14572934189806366, 0.13072655661451457],
@@ -73,15 +83,15 @@ fn paper_analytic_summary_is_unchanged() {
 /// The same for the physics scenario (Rapier boats, GPS noise, bow sensor).
 #[test]
 fn paper_analytic_boats_summary_is_unchanged() {
-    let out = runner::run(&common::scenario("paper-analytic-boats"), &RunOptions::default()).unwrap();
+    let out = runner::run(&with_paper_model("paper-analytic-boats"), &RunOptions::default()).unwrap();
     assert_eq!(out.summary.duration_s, 900.0);
     assert_pinned(
         &out.summary,
         &Pinned {
             enclosed_at_s: 104.0,
             samples: 2503,
-            ring_messages: 10543,
-            ring_bytes: 42420379,
+            ring_messages: 11629,
+            ring_bytes: 54844219,
             delta: [0.11999366220042897, 0.23640936501111878, 0.06630099279761337],
             forecast_delta: [0.2760516594246447, 0.6061440263524356, 0.1962465891896782],
             baseline_delta: [0.1490912565362493, 0.2596427795042602, 0.13111828357863425],
@@ -199,7 +209,8 @@ fn views_describe_one_instant() {
     assert_eq!(forecast.len(), 33);
     assert_eq!(sim.forecast_horizon(), 30.0);
     let windows: Vec<usize> = (0..n).map(|i| sim.window_samples().filter(|(r, _)| *r == i).count()).collect();
-    assert!(windows.iter().all(|&k| k == s.estimator.window as usize), "full windows: {windows:?}");
+    let per_robot = (s.estimator.window as usize).div_ceil(n);
+    assert!(windows.iter().all(|&k| k == per_robot), "full windows: {windows:?}");
     let row = sim.last_row().unwrap();
     assert_eq!(row.samples_in_windows, windows.iter().sum::<usize>());
     assert!(sim.summary().enclosed_at_s.is_some());

@@ -6,6 +6,7 @@
 
 use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
 
+use super::Sample;
 use super::basis::Basis;
 use crate::geometry::DVec2;
 
@@ -67,7 +68,8 @@ impl CurveFit {
     }
 
     /// Fourier coefficients at time t: B(t) = Σₐ fₐ(t) Cₐ, as (2M+1) rows of (x, y).
-    fn collapse(&self, t: f64) -> Vec<[f64; 2]> {
+    /// They describe the curve at t whatever the time scaling of the basis.
+    pub fn coefficients_at(&self, t: f64) -> Vec<[f64; 2]> {
         let g_len = self.basis.fourier_len();
         let mut f = [0.0; 8];
         self.basis.poly_terms(t, &mut f[..self.basis.poly + 1]);
@@ -83,19 +85,7 @@ impl CurveFit {
 
     /// K points γ̂(t, j/K), j = 0..K−1.
     pub fn curve(&self, t: f64, k: usize) -> Vec<DVec2> {
-        let b = self.collapse(t);
-        let mut g = vec![0.0; self.basis.fourier_len()];
-        (0..k)
-            .map(|j| {
-                self.basis.fourier_terms(j as f64 / k as f64, &mut g);
-                let mut p = DVec2::ZERO;
-                for (gj, bj) in g.iter().zip(&b) {
-                    p.x += gj * bj[0];
-                    p.y += gj * bj[1];
-                }
-                p
-            })
-            .collect()
+        fourier_curve(&self.basis, &self.coefficients_at(t), k)
     }
 
     /// σ √(hᵀP⁻¹h) at (t, s).
@@ -111,9 +101,59 @@ impl CurveFit {
         self.sigma * norm
     }
 
+    /// The band's σ at (t, s): where the boundary itself may be, not only the fitted
+    /// mean. `scatter` is the samples' spread about the curve, across it (the part
+    /// the model cannot represent); the band adds the fit's own uncertainty,
+    /// σ √(hᵀP⁻¹h).
+    pub fn band_sigma(&self, t: f64, s: f64, scatter: f64) -> f64 {
+        scatter.hypot(self.predictive_sigma(t, s))
+    }
+
+    /// K points with the band's σ (see [`CurveFit::band_sigma`]).
+    pub fn curve_with_band(&self, t: f64, k: usize, scatter: f64) -> Vec<(DVec2, f64)> {
+        let pts = self.curve(t, k);
+        pts.into_iter()
+            .enumerate()
+            .map(|(j, p)| (p, self.band_sigma(t, j as f64 / k as f64, scatter)))
+            .collect()
+    }
+
+    /// RMS distance of the samples from the curve, across it: each residual's
+    /// component along the curve's normal at the sample's s. Errors along the curve
+    /// (in the labels s) do not move the boundary, so they are left out.
+    pub fn normal_scatter<'a>(&self, samples: impl IntoIterator<Item = &'a Sample>) -> f64 {
+        const DS: f64 = 1e-4;
+        let (mut sum, mut n) = (0.0, 0usize);
+        for smp in samples {
+            let tangent = self.point(smp.t, smp.s + DS) - self.point(smp.t, smp.s - DS);
+            let normal = DVec2::new(tangent.y, -tangent.x).normalize_or_zero();
+            let r = smp.p - self.point(smp.t, smp.s);
+            sum += r.dot(normal).powi(2);
+            n += 1;
+        }
+        let dof = n.saturating_sub(self.basis.dim()).max(1);
+        (sum / dof as f64).sqrt()
+    }
+
     /// K points with their predictive σ.
     pub fn curve_with_sigma(&self, t: f64, k: usize) -> Vec<(DVec2, f64)> {
         let pts = self.curve(t, k);
         pts.into_iter().enumerate().map(|(j, p)| (p, self.predictive_sigma(t, j as f64 / k as f64))).collect()
     }
+}
+
+/// K points of the curve whose Fourier coefficients (x, y) are `b`: Σ_b g_b(j/K) B_b.
+pub fn fourier_curve(basis: &Basis, b: &[[f64; 2]], k: usize) -> Vec<DVec2> {
+    let mut g = vec![0.0; basis.fourier_len()];
+    (0..k)
+        .map(|j| {
+            basis.fourier_terms(j as f64 / k as f64, &mut g);
+            let mut p = DVec2::ZERO;
+            for (gj, bj) in g.iter().zip(b) {
+                p.x += gj * bj[0];
+                p.y += gj * bj[1];
+            }
+            p
+        })
+        .collect()
 }

@@ -57,16 +57,32 @@ impl FleetEstimator {
         }
     }
 
-    /// Fuse around the ring starting at `requester` and solve.
+    /// Fuse around the ring starting at `requester`: the pair of the union of the windows.
+    pub fn fused(&mut self, t: f64, requester: usize, ring: &mut RingNetwork) -> Information {
+        self.follow_clock(t);
+        fuse(requester, ring, |r| self.windows[r].information(), self.basis.dim())
+    }
+
+    /// Solve a fused pair with time degree `degree` ≤ N, from its leading block.
+    /// A lowered degree is for early data: it is refused if it would need the ridge.
+    pub fn solve(&self, info: &Information, degree: usize) -> Result<CurveFit, FitError> {
+        let basis = Basis { poly: degree.min(self.basis.poly), ..self.basis };
+        if basis.poly == self.basis.poly {
+            info.solve(&basis)
+        } else {
+            info.leading(basis.dim()).solve_well_posed(&basis)
+        }
+    }
+
+    /// Fuse and solve the full model.
     pub fn estimate(
         &mut self,
         t: f64,
         requester: usize,
         ring: &mut RingNetwork,
     ) -> Result<CurveFit, FitError> {
-        self.follow_clock(t);
-        let sum = fuse(requester, ring, |r| self.windows[r].information(), self.basis.dim());
-        sum.solve(&self.basis)
+        let info = self.fused(t, requester, ring);
+        self.solve(&info, self.basis.poly)
     }
 
     /// Samples of the robots still in the ring.

@@ -88,6 +88,18 @@ impl Information {
         self.count += other.count;
     }
 
+    /// The pair of the model with only the first `dim` regressors. With h ordered
+    /// f(t) ⊗ g(s), the first (N'+1)(2M+1) are those of time degree N' ≤ N, so one
+    /// fused pair holds the fits of every lower degree.
+    pub fn leading(&self, dim: usize) -> Information {
+        Information {
+            p: self.p.view((0, 0), (dim, dim)).into_owned(),
+            q: self.q.view((0, 0), (dim, 2)).into_owned(),
+            yy: self.yy,
+            count: self.count,
+        }
+    }
+
     /// Bytes of one ring message carrying this pair: the upper triangle of P, q, Σ|y|² and the count.
     pub fn message_bytes(dim: usize) -> usize {
         (dim * (dim + 1) / 2 + 2 * dim + 2) * std::mem::size_of::<f64>()
@@ -118,12 +130,25 @@ impl Information {
     /// C̃ = P⁻¹ q (eq. 17), with σ from the residuals and the spread from the same factor.
     pub fn solve(&self, basis: &Basis) -> Result<CurveFit, FitError> {
         let (ch, _ridge) = self.factor()?;
+        Ok(self.solve_with(basis, ch))
+    }
+
+    /// Like [`Information::solve`], but refuses a pair that needs the ridge: for
+    /// fits from few data, where a ridged curve is finite but means nothing.
+    pub fn solve_well_posed(&self, basis: &Basis) -> Result<CurveFit, FitError> {
+        match self.factor()? {
+            (ch, ridge) if ridge == 0.0 => Ok(self.solve_with(basis, ch)),
+            _ => Err(FitError::RankDeficient),
+        }
+    }
+
+    fn solve_with(&self, basis: &Basis, ch: Cholesky<f64, Dyn>) -> CurveFit {
         let c = ch.solve(&self.q);
         // RSS = Σ|y|² − tr(Cᵀq) when P C = q.
         let rss = (self.yy - (c.transpose() * &self.q).trace()).max(0.0);
         let dof = (2 * self.count).saturating_sub(2 * self.dim()).max(1);
         let sigma = (rss / dof as f64).sqrt();
-        Ok(CurveFit::new(*basis, c, Spread::Cholesky(ch), sigma, self.count))
+        CurveFit::new(*basis, c, Spread::Cholesky(ch), sigma, self.count)
     }
 }
 

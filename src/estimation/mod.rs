@@ -7,6 +7,7 @@
 //! - `window`: a robot's sliding window of its last k samples, with forgetting;
 //! - `fusion`: the ring protocol of Sec. 5.4 that sums the windows;
 //! - `curve`: a solved fit, evaluated at any t with its predictive σ;
+//! - `dynamics`: forecasting by the learned motion of the curve's coefficients;
 //! - `baseline`: the polygon-through-the-last-lap comparison;
 //! - `samples_csv`: reading `t,s,x,y` samples for `boundary-fleet fit`.
 
@@ -14,6 +15,7 @@ pub mod baseline;
 pub mod basis;
 pub mod batch;
 pub mod curve;
+pub mod dynamics;
 pub mod fusion;
 pub mod information;
 pub mod rls;

@@ -4,7 +4,7 @@
 //! world/                        2D map, metres
 //!   boundary/true               the true boundary (closed line strip)
 //!   boundary/estimate           the fitted curve γ̂(t,·), with ±2σ band strips
-//!   boundary/forecast           γ̂(t + horizon, ·)
+//!   boundary/forecast           the forecast for t + horizon, with its ±2σ band strips
 //!   boundary/baseline_polygon   the last-lap polygon baseline
 //!   boats/<i>                   hull outline at its pose; arrows: heading, port and starboard thrust
 //!   boats/<i>/path              the boat's recent path
@@ -12,9 +12,13 @@
 //!   piecewise/<i>               the cut polyline P'_i
 //!   flow                        current arrows on a grid (advected kind)
 //! metrics/
-//!   delta                       δ, eq. 19
+//!   delta                       δ, eq. 19, of the full model
+//!   early_delta                 δ of the estimates before it, at a lowered time degree
 //!   forecast_delta              δ of the forecast, against the truth at t + horizon
+//!   persistence_delta           δ of the estimate held for the horizon (the trivial forecast)
 //!   baseline_delta              δ of the polygon baseline
+//!   band_coverage               share of the estimate's band points within 2σ of the truth
+//!   forecast_band_coverage      the same for the forecast, at its time
 //!   tracking_error/<i>          boat i's distance to the true boundary, m
 //!   distribution_error/<i>      ε_i, eq. 20, m
 //!   total_variation             e(t), eq. 21, m/s
@@ -30,7 +34,11 @@ pub const BASELINE: &str = "world/boundary/baseline_polygon";
 pub const SAMPLES: &str = "world/samples";
 pub const FLOW: &str = "world/flow";
 pub const DELTA: &str = "metrics/delta";
+pub const EARLY_DELTA: &str = "metrics/early_delta";
 pub const FORECAST_DELTA: &str = "metrics/forecast_delta";
+pub const PERSISTENCE_DELTA: &str = "metrics/persistence_delta";
+pub const BAND_COVERAGE: &str = "metrics/band_coverage";
+pub const FORECAST_BAND_COVERAGE: &str = "metrics/forecast_band_coverage";
 pub const BASELINE_DELTA: &str = "metrics/baseline_delta";
 pub const TOTAL_VARIATION: &str = "metrics/total_variation";
 pub const EVENTS: &str = "events";
@@ -53,11 +61,24 @@ pub fn distribution_error(i: usize) -> String {
 
 /// Every entity a run with `robots` boats logs (the flow only for the advected kind).
 pub fn expected(robots: usize, with_flow: bool) -> Vec<String> {
-    let mut v: Vec<String> =
-        [TRUE_BOUNDARY, ESTIMATE, FORECAST, BASELINE, SAMPLES, DELTA, FORECAST_DELTA, BASELINE_DELTA, EVENTS]
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
+    let mut v: Vec<String> = [
+        TRUE_BOUNDARY,
+        ESTIMATE,
+        FORECAST,
+        BASELINE,
+        SAMPLES,
+        DELTA,
+        EARLY_DELTA,
+        FORECAST_DELTA,
+        PERSISTENCE_DELTA,
+        BASELINE_DELTA,
+        BAND_COVERAGE,
+        FORECAST_BAND_COVERAGE,
+        EVENTS,
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
     for i in 0..robots {
         v.extend([boat(i), boat_path(i), piecewise(i), tracking_error(i), distribution_error(i)]);
     }

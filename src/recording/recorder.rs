@@ -75,6 +75,19 @@ fn closed(points: &[DVec2]) -> Vec<[f32; 2]> {
 
 pub type RecordResult<T> = Result<T, String>;
 
+/// The inner and outer edges of a ±2σ band along a closed curve, offset along its normals.
+fn band_edges(curve: &[(DVec2, f64)]) -> (Vec<DVec2>, Vec<DVec2>) {
+    let n = curve.len();
+    (0..n)
+        .map(|k| {
+            let tangent = curve[(k + 1) % n].0 - curve[(k + n - 1) % n].0;
+            let normal = DVec2::new(tangent.y, -tangent.x).normalize_or_zero();
+            let (p, sigma) = curve[k];
+            (p - normal * (2.0 * sigma), p + normal * (2.0 * sigma))
+        })
+        .unzip()
+}
+
 /// Longest wait for the sinks at the end of a run.
 pub const FLUSH_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(20);
 
@@ -135,11 +148,16 @@ impl Recorder {
         // the map looks as plotted and counter-clockwise stays counter-clockwise, while
         // hovered coordinates stay the simulation's own.
         rec.log_static("world", &rerun::Transform3D::from_scale((1.0, -1.0, 1.0))).map_err(err)?;
-        // Plot colours match the map: estimate blue, forecast purple, baseline orange.
+        // Plot colours match the map: estimate blue, forecast purple, baseline orange;
+        // persistence (the held estimate) grey-blue, early estimates light blue.
         for (path, name, (r, g, b)) in [
             (ent::DELTA, "δ estimate", (30, 110, 230)),
+            (ent::EARLY_DELTA, "δ early estimate (lowered degree)", (120, 180, 250)),
             (ent::FORECAST_DELTA, "δ forecast", (150, 60, 200)),
+            (ent::PERSISTENCE_DELTA, "δ persistence", (120, 130, 150)),
             (ent::BASELINE_DELTA, "δ polygon baseline", (230, 150, 20)),
+            (ent::BAND_COVERAGE, "band coverage (share within 2σ)", (30, 110, 230)),
+            (ent::FORECAST_BAND_COVERAGE, "forecast band coverage", (150, 60, 200)),
             (ent::TOTAL_VARIATION, "total variation e(t)", (200, 200, 200)),
         ] {
             let style = rerun::SeriesLines::new().with_colors([Color::from_rgb(r, g, b)]).with_names([name]);
@@ -168,15 +186,7 @@ impl Recorder {
     /// The fitted curve and its ±2σ band (two thin strips).
     pub fn estimate(&self, curve: &[(DVec2, f64)]) -> RecordResult<()> {
         let pts: Vec<DVec2> = curve.iter().map(|c| c.0).collect();
-        let n = pts.len();
-        let mut inner = Vec::with_capacity(n);
-        let mut outer = Vec::with_capacity(n);
-        for k in 0..n {
-            let tangent = pts[(k + 1) % n] - pts[(k + n - 1) % n];
-            let normal = DVec2::new(tangent.y, -tangent.x).normalize_or_zero();
-            inner.push(pts[k] - normal * (2.0 * curve[k].1));
-            outer.push(pts[k] + normal * (2.0 * curve[k].1));
-        }
+        let (inner, outer) = band_edges(curve);
         let blue = Color::from_rgb(30, 110, 230);
         let band = Color::from_unmultiplied_rgba(30, 110, 230, 110);
         self.log(
@@ -191,12 +201,20 @@ impl Recorder {
         )
     }
 
-    pub fn forecast(&self, pts: &[DVec2]) -> RecordResult<()> {
+    /// The forecast curve and, from `band`, its ±2σ band.
+    pub fn forecast(&self, pts: &[DVec2], band: &[(DVec2, f64)]) -> RecordResult<()> {
+        let (inner, outer) = band_edges(band);
+        let purple = Color::from_rgb(150, 60, 200);
+        let faint = Color::from_unmultiplied_rgba(150, 60, 200, 90);
         self.log(
             ent::FORECAST,
-            &LineStrips2D::new([closed(pts)])
-                .with_colors([Color::from_rgb(150, 60, 200)])
-                .with_radii([Radius::new_ui_points(1.0)]),
+            &LineStrips2D::new([closed(pts), closed(&inner), closed(&outer)])
+                .with_colors([purple, faint, faint])
+                .with_radii([
+                    Radius::new_ui_points(1.0),
+                    Radius::new_ui_points(0.5),
+                    Radius::new_ui_points(0.5),
+                ]),
         )
     }
 

@@ -15,7 +15,7 @@ use crate::simulation::{MetricRow, RunError, Simulation};
 
 pub use crate::simulation::{RunOutput, Summary};
 pub use observers::{HistoryObserver, ProgressObserver};
-pub use record::{DRAWN_CURVE_POINTS, RecordingObserver};
+pub use record::RecordingObserver;
 
 /// Options that do not belong in the scenario file.
 #[derive(Clone, Default)]
@@ -92,21 +92,28 @@ pub fn history_csv(rows: &[MetricRow]) -> String {
         }
     };
     let mut out = String::from(
-        "t,delta,forecast_delta,baseline_delta,tracking_error_m,distribution_error_m,total_variation,samples_in_windows,windows_full\n",
+        "t,delta,early_delta,degree,forecast_delta,persistence_delta,baseline_delta,band_coverage,\
+         forecast_band_coverage,tracking_error_m,distribution_error_m,total_variation,samples_in_windows,windows_full\n",
     );
     for r in rows {
-        out.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{}\n",
-            r.t,
+        let fields = [
+            format!("{}", r.t),
             opt(r.delta),
+            opt(r.early_delta),
+            r.degree.map_or(String::new(), |d| d.to_string()),
             opt(r.forecast_delta),
+            opt(r.persistence_delta),
             opt(r.baseline_delta),
+            opt(r.band_coverage),
+            opt(r.forecast_band_coverage),
             mean(&r.tracking_error),
             mean(&r.distribution_error),
             opt(r.total_variation),
-            r.samples_in_windows,
-            r.windows_full
-        ));
+            r.samples_in_windows.to_string(),
+            r.windows_full.to_string(),
+        ];
+        out.push_str(&fields.join(","));
+        out.push('\n');
     }
     out
 }

@@ -8,9 +8,6 @@ use crate::recording::{BoatFrame, Recorder, Sinks};
 use crate::scenario::{BoundaryConfig, Scenario};
 use crate::simulation::{Event, Observer, RunError, RunOutput, Simulation};
 
-/// Points of the estimate (and its σ band) drawn in the recording.
-pub const DRAWN_CURVE_POINTS: usize = 160;
-
 pub struct RecordingObserver {
     recorder: Option<Recorder>,
     /// Frames and events before this simulated time are not recorded.
@@ -40,13 +37,9 @@ impl RecordingObserver {
         let Some(tick) = sim.last_tick() else { return Ok(()) };
         rec.set_time(tick.t);
         rec.true_boundary(&tick.truth)?;
-        if let Some(curve) =
-            sim.estimate_with_sigma(DRAWN_CURVE_POINTS.min(sim.scenario().estimator.points as usize))
-        {
-            rec.estimate(&curve)?;
-        }
         if let Some(e) = sim.last_estimate() {
-            rec.forecast(&e.forecast)?;
+            rec.estimate(&e.band)?;
+            rec.forecast(&e.forecast, &e.forecast_band)?;
         }
         if let Some(b) = sim.baseline() {
             rec.baseline(b)?;
@@ -62,8 +55,12 @@ impl RecordingObserver {
         if let Some(row) = sim.last_row() {
             for (path, value) in [
                 (ent::DELTA, row.delta),
+                (ent::EARLY_DELTA, row.early_delta),
                 (ent::FORECAST_DELTA, row.forecast_delta),
+                (ent::PERSISTENCE_DELTA, row.persistence_delta),
                 (ent::BASELINE_DELTA, row.baseline_delta),
+                (ent::BAND_COVERAGE, row.band_coverage),
+                (ent::FORECAST_BAND_COVERAGE, row.forecast_band_coverage),
                 (ent::TOTAL_VARIATION, row.total_variation),
             ] {
                 if let Some(v) = value {

@@ -5,6 +5,17 @@ use serde::{Deserialize, Serialize};
 use super::one;
 use crate::error::{InputError, InputResult, check_count, check_range};
 
+/// How the estimate is carried to the forecast horizon.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ForecastModel {
+    /// The paper's: the fitted time polynomial, evaluated at t + horizon.
+    Polynomial,
+    /// Whichever of persistence, the learned motion of the curve's Fourier
+    /// coefficients and the polynomial has forecast best lately (`estimation::dynamics`).
+    Dynamics,
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EstimatorConfig {
@@ -14,7 +25,8 @@ pub struct EstimatorConfig {
     /// Polynomial degree N in time.
     #[serde(default = "default_poly")]
     pub poly: i64,
-    /// Samples kept per robot (k).
+    /// k: the latest samples the fit uses, all robots together (the paper's window;
+    /// each robot keeps ⌈k / robots⌉ of its own).
     #[serde(default = "default_window")]
     pub window: i64,
     /// Forgetting factor λ in (0, 1]; 1 = plain sliding window.
@@ -23,6 +35,9 @@ pub struct EstimatorConfig {
     /// Forecast horizon, s.
     #[serde(default = "default_forecast")]
     pub forecast: f64,
+    /// How the forecast is made; the paper's polynomial unless set.
+    #[serde(default = "default_forecast_model")]
+    pub forecast_model: ForecastModel,
     /// Points on each drawn/evaluated curve.
     #[serde(default = "default_points")]
     pub points: i64,
@@ -35,7 +50,10 @@ fn default_poly() -> i64 {
     2
 }
 fn default_window() -> i64 {
-    133
+    399
+}
+fn default_forecast_model() -> ForecastModel {
+    ForecastModel::Polynomial
 }
 fn default_forecast() -> f64 {
     30.0
@@ -52,6 +70,7 @@ impl Default for EstimatorConfig {
             window: default_window(),
             forgetting: 1.0,
             forecast: default_forecast(),
+            forecast_model: default_forecast_model(),
             points: default_points(),
         }
     }

@@ -24,7 +24,7 @@ use crate::error::{InputError, InputResult, check_range};
 
 pub use boat::BoatConfig;
 pub use boundary::BoundaryConfig;
-pub use estimator::EstimatorConfig;
+pub use estimator::{EstimatorConfig, ForecastModel};
 pub use faults::{CurrentFault, DropoutFault, FaultsConfig, GpsOutageFault, Side, ThrusterStuckFault};
 pub use fleet::{FleetConfig, Mode, StartConfig, StartKind};
 pub use recording::RecordingConfig;

@@ -1,47 +1,88 @@
 //! Stage: estimation. Labelled samples fill each robot's window; at every tick
 //! one robot (in turn) asks for the ring-fused fit of Sec. 5.4, which gives the
-//! estimate now and the forecast at the horizon. The last-lap polygon baseline is
-//! built from the same windows.
+//! estimate now, its band, and the forecast at the horizon. The last-lap polygon
+//! baseline is built from the same windows.
+//!
+//! The window is the paper's: the latest k samples of the whole fleet, each robot
+//! keeping ⌈k / n⌉ of its own. Estimates start as soon as the fused data cover the
+//! boundary once. Until every window is full, the time degree is lowered to what
+//! the data support: degree N′ needs N′ + 1 laps of the boundary, and for N′ ≥ 1
+//! windows N′ / (N + 1) full (a time slope needs time to show). The full model
+//! (degree N) takes over once every window is full.
 
 use crate::comms::RingNetwork;
 use crate::estimation::baseline::last_lap_polygon;
+use crate::estimation::curve::fourier_curve;
+use crate::estimation::dynamics::{CoefficientDynamics, Method};
 use crate::estimation::fusion::FleetEstimator;
-use crate::estimation::{CurveFit, Sample};
+use crate::estimation::{CurveFit, Information, Sample};
 use crate::geometry::DVec2;
-use crate::scenario::Scenario;
+use crate::metrics::delta;
+use crate::scenario::{ForecastModel, Scenario};
+
+/// Points at which the band (and the forecast's) is evaluated, drawn and scored.
+pub const BAND_POINTS: usize = 160;
 
 /// The fit made at one tick, with the curves the metrics score.
 pub struct Estimate {
     pub t: f64,
     pub fit: CurveFit,
+    /// Time degree of the fit: N once every window is full, less before.
+    pub degree: usize,
+    /// Whether this is the full model (every window full, degree N).
+    pub full_model: bool,
     /// γ̂(t, ·) at `[estimator] points` points.
     pub curve: Vec<DVec2>,
-    /// γ̂(t + horizon, ·) at as many points.
+    /// γ̂(t, ·) with the band's σ, at up to [`BAND_POINTS`] points.
+    pub band: Vec<(DVec2, f64)>,
+    /// The forecast for t + horizon, at `[estimator] points` points.
     pub forecast: Vec<DVec2>,
+    /// The forecast with its σ, at as many points as `band`.
+    pub forecast_band: Vec<(DVec2, f64)>,
+    /// Which method made the forecast (the polynomial model always extrapolates).
+    pub forecast_method: Method,
 }
 
 pub struct EstimationStage {
     estimator: FleetEstimator,
+    model: ForecastModel,
+    dynamics: Option<CoefficientDynamics>,
     points: usize,
     horizon: f64,
+    /// Samples per lap of the boundary, per metre of it: 1 / (cruise speed × sample period).
+    samples_per_metre: f64,
+    /// k, the fleet's window.
+    window: usize,
     current: Option<Estimate>,
     baseline: Option<Vec<DVec2>>,
 }
 
 impl EstimationStage {
-    /// `horizon`: the forecast horizon in seconds, a whole number of ticks.
-    pub fn new(s: &Scenario, horizon: f64) -> Self {
+    /// `horizon_ticks` ticks of `tick_period` seconds make the forecast horizon.
+    pub fn new(s: &Scenario, horizon_ticks: usize, tick_period: f64) -> Self {
         let e = &s.estimator;
-        let window = e.window as usize;
+        let per_robot = (e.window as usize).div_ceil(s.robots());
         let estimator = FleetEstimator::new(
             s.robots(),
             e.fourier as usize,
             e.poly as usize,
-            window,
+            per_robot,
             e.forgetting,
-            window as f64 * s.sample_period,
+            per_robot as f64 * s.sample_period,
         );
-        Self { estimator, points: e.points as usize, horizon, current: None, baseline: None }
+        let dynamics = (e.forecast_model == ForecastModel::Dynamics && horizon_ticks > 0)
+            .then(|| CoefficientDynamics::new(horizon_ticks));
+        Self {
+            estimator,
+            model: e.forecast_model,
+            dynamics,
+            points: e.points as usize,
+            horizon: horizon_ticks as f64 * tick_period,
+            samples_per_metre: 1.0 / (s.fleet.speed * s.sample_period),
+            window: e.window as usize,
+            current: None,
+            baseline: None,
+        }
     }
 
     pub fn ingest(&mut self, labelled: Vec<(usize, Sample)>) {
@@ -59,26 +100,115 @@ impl EstimationStage {
         ring.members().iter().map(|&i| self.estimator.window(i).len()).sum()
     }
 
-    /// The tick's estimate and baseline. They exist once the boundary is enclosed
-    /// and every window is full: before that the time polynomial is fitted to too
-    /// short a history and extrapolates wildly. Member `tick mod n` asks for the fit.
-    pub fn update(&mut self, t: f64, tick: usize, enclosed: bool, ring: &mut RingNetwork) {
+    /// The tick's estimate and baseline, once the boundary is enclosed (with length
+    /// `perimeter` as the sampler measured it). Member `tick mod n` asks for the fit.
+    pub fn update(&mut self, t: f64, tick: usize, perimeter: Option<f64>, ring: &mut RingNetwork) {
         self.current = None;
         self.baseline = None;
         let members = ring.members();
-        if !enclosed || members.is_empty() || !self.windows_full(ring) {
-            return;
+        if let (Some(perimeter), false) = (perimeter, members.is_empty()) {
+            let requester = members[tick % members.len()];
+            let full = self.windows_full(ring);
+            if full || self.samples_in_windows(ring) > 0 {
+                self.current = self.fit(t, requester, full, perimeter, ring);
+            }
+            // The baseline, like the paper's comparison, starts with the full windows.
+            let base = last_lap_polygon(self.estimator.samples(ring));
+            if full && base.len() >= 3 {
+                self.baseline = Some(base);
+            }
         }
-        let requester = members[tick % members.len()];
-        if let Ok(fit) = self.estimator.estimate(t, requester, ring) {
-            let curve = fit.curve(t, self.points);
-            let forecast = fit.curve(t + self.horizon, self.points);
-            self.current = Some(Estimate { t, fit, curve, forecast });
+        if let Some(d) = &mut self.dynamics {
+            let b = self.current.as_ref().map(|e| e.fit.coefficients_at(t));
+            // Forecasts are judged as curves, by δ against the fit at their time.
+            let basis = self.estimator.basis();
+            let curve = |c: &[[f64; 2]]| fourier_curve(basis, c, BAND_POINTS);
+            let score = |forecast: &[[f64; 2]], fit: &[[f64; 2]]| delta(&curve(fit), &curve(forecast));
+            let forecast = d.observe(tick, b.as_deref(), score);
+            if let (Some(e), Some(f)) = (&mut self.current, forecast) {
+                e.forecast = fourier_curve(e.fit.basis(), &f.b, self.points);
+                let bands = fourier_curve(e.fit.basis(), &f.b, e.band.len());
+                e.forecast_band = bands
+                    .into_iter()
+                    .zip(&e.band)
+                    .map(|(p, (_, sigma))| (p, f.spread.map_or(*sigma, |x| sigma.hypot(x))))
+                    .collect();
+                e.forecast_method = f.method;
+            }
         }
-        let base = last_lap_polygon(self.estimator.samples(ring));
-        if base.len() >= 3 {
-            self.baseline = Some(base);
-        }
+    }
+
+    /// Fuse and solve at the degree the data support; `None` if not yet well posed.
+    fn fit(
+        &mut self,
+        t: f64,
+        requester: usize,
+        full: bool,
+        perimeter: f64,
+        ring: &mut RingNetwork,
+    ) -> Option<Estimate> {
+        let info = self.estimator.fused(t, requester, ring);
+        let n = self.estimator.basis().poly;
+        let (fit, degree, scatter) = if full {
+            let fit = self.estimator.solve(&info, n).ok()?;
+            let scatter = fit.normal_scatter(self.estimator.samples(ring));
+            (fit, n, scatter)
+        } else {
+            if !(perimeter > 0.0) {
+                return None;
+            }
+            // Laps the fused samples cover, and the share of the window they fill.
+            let laps = info.count as f64 / (self.samples_per_metre * perimeter);
+            let fill = info.count as f64 / self.window as f64;
+            let by_time = ((n + 1) as f64 * fill).floor() as usize;
+            let highest = (laps.floor() as usize).checked_sub(1)?.min(by_time).min(n);
+            self.narrowest_fit(t, &info, highest, ring)?
+        };
+        let band_points = BAND_POINTS.min(self.points);
+        let curve = fit.curve(t, self.points);
+        let band = fit.curve_with_band(t, band_points, scatter);
+        let (forecast, forecast_band) = match self.model {
+            // Replaced by the dynamics' forecast in `update`.
+            ForecastModel::Dynamics => (curve.clone(), band.clone()),
+            ForecastModel::Polynomial => {
+                let ahead = t + self.horizon;
+                (fit.curve(ahead, self.points), fit.curve_with_band(ahead, band_points, scatter))
+            }
+        };
+        Some(Estimate {
+            t,
+            fit,
+            degree,
+            full_model: full,
+            curve,
+            band,
+            forecast,
+            forecast_band,
+            forecast_method: Method::Polynomial,
+        })
+    }
+
+    /// Of the degrees 0..=`highest`, the fit whose band at t is narrowest on average:
+    /// a lower degree leaves more scatter, a higher one a slope the few data cannot
+    /// pin down. Returns (fit, degree, normal scatter).
+    fn narrowest_fit(
+        &self,
+        t: f64,
+        info: &Information,
+        highest: usize,
+        ring: &RingNetwork,
+    ) -> Option<(CurveFit, usize, f64)> {
+        const PROBES: usize = 32;
+        (0..=highest)
+            .filter_map(|d| {
+                let fit = self.estimator.solve(info, d).ok()?;
+                let scatter = fit.normal_scatter(self.estimator.samples(ring));
+                let width: f64 =
+                    (0..PROBES).map(|j| fit.band_sigma(t, j as f64 / PROBES as f64, scatter)).sum();
+                Some((width, fit, d, scatter))
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, fit, d, scatter)| (fit, d, scatter))
     }
 
     /// This tick's estimate, if one was made.

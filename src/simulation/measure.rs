@@ -14,9 +14,21 @@ use crate::metrics::{RunningStats, delta};
 #[derive(Debug, Clone, PartialEq)]
 pub struct MetricRow {
     pub t: f64,
+    /// δ of the full model's estimate (every window full).
     pub delta: Option<f64>,
+    /// δ of an estimate made before that, at a lowered time degree.
+    pub early_delta: Option<f64>,
+    /// Time degree of this tick's estimate.
+    pub degree: Option<usize>,
+    /// δ of the forecast made one horizon ago, against the truth now.
     pub forecast_delta: Option<f64>,
+    /// δ of the estimate made one horizon ago, held (the trivial forecast).
+    pub persistence_delta: Option<f64>,
     pub baseline_delta: Option<f64>,
+    /// Share of the estimate's band points within 2σ of the true boundary.
+    pub band_coverage: Option<f64>,
+    /// The same for the forecast made one horizon ago, against the truth now.
+    pub forecast_band_coverage: Option<f64>,
     pub tracking_error: Vec<f64>,
     pub distribution_error: Vec<f64>,
     pub total_variation: Option<f64>,
@@ -57,24 +69,44 @@ pub struct TickInput<'a> {
 #[derive(Debug, Clone, Default)]
 pub struct RunStats {
     pub delta: RunningStats,
+    pub early_delta: RunningStats,
     pub forecast_delta: RunningStats,
+    pub persistence_delta: RunningStats,
     pub baseline_delta: RunningStats,
+    pub band_coverage: RunningStats,
+    pub forecast_band_coverage: RunningStats,
     pub tracking_error: RunningStats,
     pub distribution_error: RunningStats,
 }
 
+/// A forecast waiting for its time, and the estimate it was made from.
+struct Pending {
+    due: usize,
+    forecast: Vec<DVec2>,
+    band: Vec<(DVec2, f64)>,
+    persistence: Vec<DVec2>,
+}
+
 pub struct MetricsStage {
     stats: RunStats,
-    /// Forecasts waiting for their time: (tick due, curve).
-    pending: VecDeque<(usize, Vec<DVec2>)>,
+    pending: VecDeque<Pending>,
     forecast_ticks: usize,
     last_row: Option<MetricRow>,
+    first_estimate_at: Option<f64>,
+    full_model_at: Option<f64>,
 }
 
 impl MetricsStage {
     /// `forecast_ticks`: the forecast horizon in ticks.
     pub fn new(forecast_ticks: usize) -> Self {
-        Self { stats: RunStats::default(), pending: VecDeque::new(), forecast_ticks, last_row: None }
+        Self {
+            stats: RunStats::default(),
+            pending: VecDeque::new(),
+            forecast_ticks,
+            last_row: None,
+            first_estimate_at: None,
+            full_model_at: None,
+        }
     }
 
     /// Score the tick and keep its row.
@@ -83,8 +115,13 @@ impl MetricsStage {
         let mut row = MetricRow {
             t: input.t,
             delta: None,
+            early_delta: None,
+            degree: None,
             forecast_delta: None,
+            persistence_delta: None,
             baseline_delta: None,
+            band_coverage: None,
+            forecast_band_coverage: None,
             tracking_error: tracking,
             distribution_error: input.distribution.to_vec(),
             total_variation: input.total_variation,
@@ -92,10 +129,27 @@ impl MetricsStage {
             windows_full: input.windows_full,
         };
         if let Some(e) = estimation.current() {
+            self.first_estimate_at.get_or_insert(input.t);
+            row.degree = Some(e.degree);
             let d = delta(input.truth, &e.curve);
-            row.delta = Some(d);
-            self.stats.delta.push(d);
-            self.pending.push_back((input.tick + self.forecast_ticks, e.forecast.clone()));
+            if e.full_model {
+                self.full_model_at.get_or_insert(input.t);
+                row.delta = Some(d);
+                self.stats.delta.push(d);
+                let coverage = band_coverage(&e.band, input.truth);
+                row.band_coverage = Some(coverage);
+                self.stats.band_coverage.push(coverage);
+                // Forecasts are scored from the full model on, like δ.
+                self.pending.push_back(Pending {
+                    due: input.tick + self.forecast_ticks,
+                    forecast: e.forecast.clone(),
+                    band: e.forecast_band.clone(),
+                    persistence: e.curve.clone(),
+                });
+            } else {
+                row.early_delta = Some(d);
+                self.stats.early_delta.push(d);
+            }
         }
         if let Some(b) = estimation.baseline() {
             let d = delta(input.truth, b);
@@ -106,22 +160,33 @@ impl MetricsStage {
             self.stats.tracking_error.push(mean(row.tracking_error.iter().copied()));
             self.stats.distribution_error.push(mean(row.distribution_error.iter().map(|e| e.abs())));
         }
-        row.forecast_delta = self.score_due_forecast(input.tick, input.truth);
+        self.score_due_forecast(input.tick, input.truth, &mut row);
         self.last_row.insert(row)
     }
 
-    /// δ of the forecast made for this tick, if any.
-    fn score_due_forecast(&mut self, tick: usize, truth: &[DVec2]) -> Option<f64> {
-        let mut scored = None;
-        while self.pending.front().is_some_and(|f| f.0 <= tick) {
-            let (due, curve) = self.pending.pop_front().expect("checked non-empty");
-            if due == tick {
-                let d = delta(truth, &curve);
-                self.stats.forecast_delta.push(d);
-                scored = Some(d);
+    /// Score the forecast (and persistence) made for this tick, if any.
+    fn score_due_forecast(&mut self, tick: usize, truth: &[DVec2], row: &mut MetricRow) {
+        while self.pending.front().is_some_and(|f| f.due <= tick) {
+            let p = self.pending.pop_front().expect("checked non-empty");
+            if p.due == tick {
+                let (f, h, c) =
+                    (delta(truth, &p.forecast), delta(truth, &p.persistence), band_coverage(&p.band, truth));
+                self.stats.forecast_delta.push(f);
+                self.stats.persistence_delta.push(h);
+                self.stats.forecast_band_coverage.push(c);
+                (row.forecast_delta, row.persistence_delta, row.forecast_band_coverage) =
+                    (Some(f), Some(h), Some(c));
             }
         }
-        scored
+    }
+
+    /// When the first estimate was made, and when the full model took over.
+    pub fn first_estimate_at(&self) -> Option<f64> {
+        self.first_estimate_at
+    }
+
+    pub fn full_model_at(&self) -> Option<f64> {
+        self.full_model_at
     }
 
     pub fn last_row(&self) -> Option<&MetricRow> {
@@ -131,6 +196,12 @@ impl MetricsStage {
     pub fn stats(&self) -> &RunStats {
         &self.stats
     }
+}
+
+/// Share of the band's points (p, σ) within 2σ of the true boundary.
+fn band_coverage(band: &[(DVec2, f64)], truth: &[DVec2]) -> f64 {
+    let inside = band.iter().filter(|(p, sigma)| nearest_edge(*p, truth).1 <= 2.0 * sigma).count();
+    inside as f64 / band.len().max(1) as f64
 }
 
 /// Mean of the values; 0 for none.

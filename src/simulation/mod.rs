@@ -178,7 +178,6 @@ impl Simulation {
         let max_crossing_gap = fleet.params().map(|p| std::f64::consts::PI / p.turn_rate);
         let clock = Clock::new(s);
         let forecast_ticks = (s.estimator.forecast / clock.tick_period()).round() as usize;
-        let horizon = forecast_ticks as f64 * clock.tick_period();
         Ok(Self {
             scenario: s.clone(),
             step: 0,
@@ -194,7 +193,7 @@ impl Simulation {
             sensing: SensingStage::new(s, max_crossing_gap),
             sampling: SamplingStage::new(s),
             control: ControlStage::new(law, n),
-            estimation: EstimationStage::new(s, horizon),
+            estimation: EstimationStage::new(s, forecast_ticks, clock.tick_period()),
             metrics: MetricsStage::new(forecast_ticks),
             tick_state: None,
             next_boundary: None,
@@ -310,7 +309,8 @@ impl Simulation {
         };
         let samples_in_windows = self.estimation.samples_in_windows(&self.ring);
         let windows_full = self.estimation.windows_full(&self.ring);
-        self.estimation.update(t, self.ticks, enclosed, &mut self.ring);
+        let perimeter = enclosed.then(|| sampler.total_length());
+        self.estimation.update(t, self.ticks, perimeter, &mut self.ring);
         let input = TickInput {
             t,
             tick: self.ticks,
@@ -322,7 +322,17 @@ impl Simulation {
             samples_in_windows,
             windows_full,
         };
+        let (first, full) = (self.metrics.first_estimate_at(), self.metrics.full_model_at());
         self.metrics.measure(input, &self.estimation);
+        if let (None, Some(e)) = (first, self.estimation.current()) {
+            let text = format!("first estimate at t = {t:.1} s (time degree {})", e.degree);
+            self.events.push(Event::info(t, text));
+        }
+        if let (None, Some(_)) = (full, self.metrics.full_model_at()) {
+            let n = self.scenario.estimator.poly;
+            self.events
+                .push(Event::info(t, format!("full model (time degree {n}) takes over: every window full")));
+        }
         self.tick_state = Some(TickState { t, truth, distances, members, distribution });
         let resent = self.ring.traffic().resent;
         if resent > self.resent_reported {
@@ -548,8 +558,22 @@ impl Simulation {
             ring_bytes: traffic.bytes,
             ring_resent: traffic.resent,
             delta: stats.delta.summary(),
+            early_delta: stats.early_delta.summary(),
             forecast_delta: stats.forecast_delta.summary(),
+            persistence_delta: stats.persistence_delta.summary(),
+            forecast_skill: stats
+                .forecast_delta
+                .summary()
+                .mean
+                .zip(stats.persistence_delta.summary().mean)
+                .filter(|(_, p)| *p > 0.0)
+                .map(|(f, p)| 1.0 - f / p),
             baseline_delta: stats.baseline_delta.summary(),
+            band_coverage: stats.band_coverage.summary(),
+            forecast_band_coverage: stats.forecast_band_coverage.summary(),
+            first_estimate_at_s: self.metrics.first_estimate_at(),
+            full_model_at_s: self.metrics.full_model_at(),
+            forecast_model: format!("{:?}", s.estimator.forecast_model).to_lowercase(),
             tracking_error_m: stats.tracking_error.summary(),
             distribution_error: stats.distribution_error.summary(),
             forecast_horizon_s: self.estimation.horizon(),

@@ -32,8 +32,7 @@ pub fn warnings(s: &Scenario, boundary: &[DVec2]) -> Vec<String> {
     let mut warnings = Vec::new();
     // A time polynomial of degree N needs each part of the boundary seen N + 1 times or
     // more within the window; below that the fit extrapolates.
-    let passes =
-        s.estimator.window as f64 * s.sample_period * s.robots() as f64 * s.fleet.speed / perimeter(boundary);
+    let passes = s.estimator.window as f64 * s.sample_period * s.fleet.speed / perimeter(boundary);
     if s.estimator.poly > 0 && passes < (s.estimator.poly + 1) as f64 {
         warnings.push(format!(
             "{}: estimator.window: the fleet passes each part of the boundary only {passes:.1} times per window; \

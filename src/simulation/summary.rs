@@ -21,11 +21,27 @@ pub struct Summary {
     pub ring_bytes: u64,
     pub ring_resent: u64,
     /// δ of the estimate (eq. 19), at the recording rate, from the first tick at which
-    /// every robot's window is full (after enclosure).
+    /// every robot's window is full (after enclosure): the full model.
     pub delta: StatsSummary,
+    /// δ of the estimates before that, made at a lowered time degree.
+    pub early_delta: StatsSummary,
     /// δ of the forecast made `forecast_horizon_s` earlier, against the truth now.
     pub forecast_delta: StatsSummary,
+    /// δ of the estimate made `forecast_horizon_s` earlier, held: the trivial
+    /// forecast, scored at the same ticks as `forecast_delta`.
+    pub persistence_delta: StatsSummary,
+    /// 1 − forecast δ mean / persistence δ mean (Murphy's skill score; > 0 beats persistence).
+    pub forecast_skill: Option<f64>,
     pub baseline_delta: StatsSummary,
+    /// Per tick, the share of the estimate's band points within 2σ of the truth.
+    pub band_coverage: StatsSummary,
+    /// The same for the forecast's band, against the truth at the forecast time.
+    pub forecast_band_coverage: StatsSummary,
+    /// When the first estimate was made, and when the full model took over.
+    pub first_estimate_at_s: Option<f64>,
+    pub full_model_at_s: Option<f64>,
+    /// `[estimator] forecast_model`.
+    pub forecast_model: String,
     /// Per tick, the mean over active boats of |distance to the true boundary|, m.
     pub tracking_error_m: StatsSummary,
     /// Per tick, the mean over robots of |ε_i| (eq. 20), m.
@@ -69,13 +85,27 @@ impl Summary {
             "  samples          {}   ring: {} messages, {} bytes, {} resent\n",
             self.samples, self.ring_messages, self.ring_bytes, self.ring_resent
         ));
-        out.push_str(&format!("  delta            {}\n", f(&self.delta, 100.0, "%")));
+        let at = |t: Option<f64>| t.map_or("never".to_string(), |t| format!("{t:.1} s"));
         out.push_str(&format!(
-            "  forecast delta   {}   (horizon {:.0} s)\n",
-            f(&self.forecast_delta, 100.0, "%"),
-            self.forecast_horizon_s
+            "  first estimate   {}   full model from {}\n",
+            at(self.first_estimate_at_s),
+            at(self.full_model_at_s)
         ));
+        out.push_str(&format!("  delta            {}\n", f(&self.delta, 100.0, "%")));
+        out.push_str(&format!("  early delta      {}\n", f(&self.early_delta, 100.0, "%")));
+        out.push_str(&format!(
+            "  forecast delta   {}   (horizon {:.0} s, {})\n",
+            f(&self.forecast_delta, 100.0, "%"),
+            self.forecast_horizon_s,
+            self.forecast_model
+        ));
+        out.push_str(&format!("  persistence      {}\n", f(&self.persistence_delta, 100.0, "%")));
+        if let Some(skill) = self.forecast_skill {
+            out.push_str(&format!("  forecast skill   {skill:.3}   (1 - forecast / persistence)\n"));
+        }
         out.push_str(&format!("  baseline delta   {}\n", f(&self.baseline_delta, 100.0, "%")));
+        out.push_str(&format!("  band coverage    {}\n", f(&self.band_coverage, 100.0, "%")));
+        out.push_str(&format!("  forecast band    {}\n", f(&self.forecast_band_coverage, 100.0, "%")));
         out.push_str(&format!("  tracking error   {}\n", f(&self.tracking_error_m, 1.0, " m")));
         out.push_str(&format!("  distribution err {}\n", f(&self.distribution_error, 1.0, " m")));
         out

@@ -30,7 +30,7 @@ pub struct RunResult {
 }
 
 /// Columns of `results.csv` after the run id, robots, seed and the `--set` keys.
-const SUMMARY_COLUMNS: [&str; 23] = [
+const SUMMARY_COLUMNS: [&str; 33] = [
     "status",
     "error",
     "enclosed_at_s",
@@ -43,15 +43,25 @@ const SUMMARY_COLUMNS: [&str; 23] = [
     "forecast_delta_mean",
     "forecast_delta_max",
     "forecast_delta_final",
+    "persistence_delta_mean",
+    "persistence_delta_max",
+    "persistence_delta_final",
     "baseline_delta_mean",
     "baseline_delta_max",
     "baseline_delta_final",
+    "band_coverage_mean",
+    "band_coverage_max",
+    "band_coverage_final",
+    "forecast_band_coverage_mean",
+    "forecast_band_coverage_max",
+    "forecast_band_coverage_final",
     "tracking_error_m_mean",
     "tracking_error_m_max",
     "tracking_error_m_final",
     "distribution_error_mean",
     "distribution_error_max",
     "distribution_error_final",
+    "first_estimate_at_s",
     "wall_s",
     "realtime_factor",
 ];
@@ -163,12 +173,16 @@ pub fn write_results(out: &Path, set_keys: &[String], results: &[RunResult]) -> 
                 for st in [
                     &s.delta,
                     &s.forecast_delta,
+                    &s.persistence_delta,
                     &s.baseline_delta,
+                    &s.band_coverage,
+                    &s.forecast_band_coverage,
                     &s.tracking_error_m,
                     &s.distribution_error,
                 ] {
                     row.extend(stat_cells(st));
                 }
+                row.push(s.first_estimate_at_s.map_or(String::new(), |v| v.to_string()));
                 row.push(s.wall_s.to_string());
                 row.push(s.realtime_factor.to_string());
             }

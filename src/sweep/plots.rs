@@ -202,15 +202,14 @@ pub fn draw_all(out: &Path, plan: &Plan) -> Result<(), String> {
         )?;
     }
 
-    // Fig. 12: mean δ against the samples in the fused windows (robots × window).
+    // Fig. 12: mean δ against the samples in the fused windows (`window`, all robots).
     let base_window =
         plan.scenario_for(&plan.all_specs()[0]).map(|s| s.estimator.window as f64).unwrap_or(f64::NAN);
     let mut by_k: BTreeMap<i64, Vec<f64>> = BTreeMap::new();
     for r in &ok {
-        let n = num(r, robots_i).unwrap_or(0.0);
         let w = samples_i.and_then(|i| num(r, i)).unwrap_or(base_window);
         if let Some(d) = num(r, delta_i) {
-            by_k.entry((n * w) as i64).or_default().push(d);
+            by_k.entry(w as i64).or_default().push(d);
         }
     }
     let pts: Vec<(f64, f64)> =

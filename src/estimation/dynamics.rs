@@ -1,0 +1,447 @@
+//! Forecasting by the learned motion of the curve's Fourier coefficients.
+//!
+//! Extrapolating the fit's time polynomial past the end of its window is what the
+//! paper warns about (Sec. 6.1.2): the polynomial is centred on the window, so a
+//! 30-s horizon sits far out on its quadratic term. This model instead learns how
+//! the curve has been moving. Every tick's fit gives the Fourier coefficients B(t)
+//! of the curve at that instant, and over the last [`HISTORY_HORIZONS`] horizons
+//! each coefficient is fitted by least squares with a trend and one oscillation
+//! whose frequency all coefficients share:
+//!
+//! B(t) ≈ c₀ + c₁ t + a cos ωt + b sin ωt
+//!
+//! ω is chosen from a grid (periods from two horizons to twice the history) by the
+//! pooled residual, and the trend alone competes with it by the final prediction
+//! error, which charges for the extra terms. A drifting or growing boundary is a
+//! trend or a long period; a breathing one, like the paper's, an oscillation. The
+//! forecast evaluates the fitted motion one horizon ahead. Fitting over many ticks
+//! averages out the tick-to-tick jitter of the estimates.
+//!
+//! The origin of s is a convention the fleet keeps up as it goes, and it slides a
+//! little (the leader's consensus, the breathing of the perimeter). Such a slide
+//! changes the coefficients but not the curve, so before learning, every B(t) is
+//! put in one phase: the origin where the first positive-frequency term of
+//! x + iy is real and positive (the usual normalisation of elliptic Fourier
+//! descriptors). The forecast is the same curve in that parameterization.
+//!
+//! Rolling-origin check: two forecasts are made every tick, persistence and the
+//! learned motion, and each is scored, when its time comes, against the fit made
+//! then (the fleet never sees the truth), by a score the caller gives (the
+//! simulation uses δ between the two curves, which no parameterization can fool).
+//! The motion is used once it has been scored [`MIN_SCORES`] times and while its
+//! running score is the lower; persistence otherwise. The RMS distance of the
+//! chosen method's past forecasts to those fits gives the forecast's spread.
+//! (Adding the fit's own polynomial extrapolation as a third candidate was
+//! measured and made the shipped scenarios' forecasts worse: judged against later
+//! fits it looked better than it was against the truth.)
+//!
+//! It runs on the fused fits only, so it needs no messages of its own: the
+//! requester keeps the history (a real fleet would pass it along with the fusion
+//! token, or let every robot keep it from the fits it relays).
+
+use std::collections::VecDeque;
+
+use nalgebra::{Cholesky, DMatrix, DVector};
+
+/// History the motion is fitted over, in horizons.
+pub const HISTORY_HORIZONS: usize = 6;
+/// Fewest horizons of history before the model forecasts.
+pub const MIN_HISTORY_HORIZONS: usize = 2;
+/// Scored forecasts needed before the model is trusted over persistence.
+pub const MIN_SCORES: usize = 5;
+/// Weight of the newest score in the running mean-square errors.
+const SCORE_WEIGHT: f64 = 0.05;
+/// Frequencies tried, log-spaced.
+const OMEGA_GRID: usize = 40;
+/// Ticks between two searches for ω; between them the last choice is refitted.
+const SEARCH_EVERY: usize = 8;
+
+/// Fourier coefficients of a curve: (x, y) per term of g(s).
+pub type Coefficients = Vec<[f64; 2]>;
+
+/// What made a forecast.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// The latest fit, held.
+    Persistence,
+    /// The learned trend-and-oscillation motion of the coefficients.
+    Motion,
+    /// The fit's time polynomial at the horizon (the paper's; not chosen here).
+    Polynomial,
+}
+
+/// The methods the rolling-origin check chooses between, in track order.
+const METHODS: [Method; 2] = [Method::Persistence, Method::Motion];
+
+/// A forecast of the coefficients, with the method that made it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoefficientForecast {
+    pub b: Coefficients,
+    pub method: Method,
+    /// Recent RMS error of that method, per coordinate, m (None before any score).
+    pub spread: Option<f64>,
+}
+
+/// How one method has done lately.
+#[derive(Debug, Clone, Copy, Default)]
+struct Track {
+    /// Running mean of the caller's score against the fits at the forecasts' time.
+    error: Option<f64>,
+    /// Running mean-square curve distance of the same.
+    spread: Option<f64>,
+    scores: usize,
+}
+
+struct Pending {
+    due: usize,
+    /// Each method's forecast, in [`METHODS`] order.
+    forecasts: [Option<Coefficients>; 2],
+}
+
+pub struct CoefficientDynamics {
+    horizon_ticks: usize,
+    /// (tick, coefficients) of the recent fits, oldest first.
+    history: VecDeque<(usize, Coefficients)>,
+    /// ω per horizon of the last search; `Some(None)` is the trend alone.
+    omega: Option<Option<f64>>,
+    since_search: usize,
+    pending: VecDeque<Pending>,
+    tracks: [Track; 2],
+}
+
+impl CoefficientDynamics {
+    /// Forecasts `horizon_ticks` ticks ahead.
+    pub fn new(horizon_ticks: usize) -> Self {
+        Self {
+            horizon_ticks: horizon_ticks.max(1),
+            history: VecDeque::new(),
+            omega: None,
+            since_search: 0,
+            pending: VecDeque::new(),
+            tracks: [Track::default(); 2],
+        }
+    }
+
+    /// Record tick `tick`'s fit (`None` when there was none), score the forecasts
+    /// due now against it with `score(forecast, fit)` (lower is better), and forecast.
+    pub fn observe(
+        &mut self,
+        tick: usize,
+        b: Option<&[[f64; 2]]>,
+        score: impl Fn(&[[f64; 2]], &[[f64; 2]]) -> f64,
+    ) -> Option<CoefficientForecast> {
+        let now = in_standard_phase(b?);
+        self.score(tick, &now, score);
+        let oldest = tick.saturating_sub(HISTORY_HORIZONS * self.horizon_ticks);
+        self.history.push_back((tick, now.clone()));
+        while self.history.front().is_some_and(|h| h.0 < oldest) {
+            self.history.pop_front();
+        }
+        let forecasts = [Some(now), self.learned_forecast(tick)];
+        let best = (0..METHODS.len())
+            .filter(|&i| forecasts[i].is_some() && self.tracks[i].scores >= MIN_SCORES)
+            .min_by(|&a, &b| {
+                self.tracks[a]
+                    .error
+                    .unwrap_or(f64::INFINITY)
+                    .total_cmp(&self.tracks[b].error.unwrap_or(f64::INFINITY))
+            })
+            .unwrap_or(0);
+        let out = CoefficientForecast {
+            b: forecasts[best].clone().expect("the chosen method has a forecast"),
+            method: METHODS[best],
+            spread: self.tracks[best].spread.map(|e| (0.5 * e).sqrt()),
+        };
+        self.pending.push_back(Pending { due: tick + self.horizon_ticks, forecasts });
+        Some(out)
+    }
+
+    fn score(&mut self, tick: usize, now: &[[f64; 2]], score: impl Fn(&[[f64; 2]], &[[f64; 2]]) -> f64) {
+        while self.pending.front().is_some_and(|p| p.due <= tick) {
+            let p = self.pending.pop_front().expect("checked non-empty");
+            if p.due != tick {
+                continue;
+            }
+            for (track, forecast) in self.tracks.iter_mut().zip(&p.forecasts) {
+                if let Some(f) = forecast {
+                    blend(&mut track.error, score(f, now));
+                    blend(&mut track.spread, curve_distance_sq(f, now));
+                    track.scores += 1;
+                }
+            }
+        }
+    }
+
+    /// The fitted motion one horizon after `tick`, once the history is long enough.
+    fn learned_forecast(&mut self, tick: usize) -> Option<Coefficients> {
+        let first = self.history.front()?.0;
+        if tick - first < MIN_HISTORY_HORIZONS * self.horizon_ticks || self.history.len() < 8 {
+            return None;
+        }
+        let samples = MotionSamples::new(&self.history, tick, self.horizon_ticks);
+        if self.omega.is_none() || self.since_search >= SEARCH_EVERY {
+            self.omega = Some(samples.best_omega((tick - first) as f64 / self.horizon_ticks as f64));
+            self.since_search = 0;
+        }
+        self.since_search += 1;
+        samples.fit(self.omega?).map(|f| f.forecast)
+    }
+}
+
+/// The history as the least squares wants it: u = (tick − now) / horizon ≤ 0, and
+/// every coefficient's series with its Parseval weight.
+struct MotionSamples {
+    u: Vec<f64>,
+    /// series[j][i]: component j (term, coordinate) at history point i.
+    series: Vec<Vec<f64>>,
+    weights: Vec<f64>,
+}
+
+struct MotionFit {
+    /// Pooled weighted residual sum of squares.
+    rss: f64,
+    /// Terms per series.
+    terms: usize,
+    forecast: Coefficients,
+}
+
+impl MotionSamples {
+    fn new(history: &VecDeque<(usize, Coefficients)>, tick: usize, horizon: usize) -> Self {
+        let u = history.iter().map(|h| (h.0 as f64 - tick as f64) / horizon as f64).collect();
+        let len = history[0].1.len();
+        let mut series = Vec::with_capacity(2 * len);
+        let mut weights = Vec::with_capacity(2 * len);
+        for k in 0..len {
+            for c in 0..2 {
+                series.push(history.iter().map(|h| h.1[k][c]).collect());
+                weights.push(parseval_weight(k));
+            }
+        }
+        Self { u, series, weights }
+    }
+
+    /// The ω (per horizon) with the least pooled residual over a history of `span`
+    /// horizons, or `None` (the trend alone) when that predicts as well once the
+    /// extra terms are paid for, by the final prediction error rss (n + k)/(n − k).
+    fn best_omega(&self, span: f64) -> Option<f64> {
+        let (lo, hi) = (std::f64::consts::PI / span, std::f64::consts::PI);
+        let n = self.u.len() as f64;
+        let fpe = |f: &MotionFit| {
+            let k = f.terms as f64;
+            if n > k { f.rss * (n + k) / (n - k) } else { f64::INFINITY }
+        };
+        let trend = self.fit(None).map_or(f64::INFINITY, |f| fpe(&f));
+        (0..OMEGA_GRID)
+            .map(|i| lo * (hi / lo).powf(i as f64 / (OMEGA_GRID - 1) as f64))
+            .filter_map(|w| self.fit(Some(w)).map(|f| (w, fpe(&f))))
+            .filter(|(_, e)| *e < trend)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(w, _)| w)
+    }
+
+    /// Least squares of every series on [1, u] or [1, u, cos ωu, sin ωu], each
+    /// evaluated at u = 1 (one horizon ahead).
+    fn fit(&self, omega: Option<f64>) -> Option<MotionFit> {
+        let row = |u: f64| -> Vec<f64> {
+            match omega {
+                None => vec![1.0, u],
+                Some(w) => vec![1.0, u, (w * u).cos(), (w * u).sin()],
+            }
+        };
+        let rows: Vec<Vec<f64>> = self.u.iter().map(|&u| row(u)).collect();
+        let k = rows[0].len();
+        let mut g = DMatrix::<f64>::zeros(k, k);
+        for r in &rows {
+            for a in 0..k {
+                for b in 0..k {
+                    g[(a, b)] += r[a] * r[b];
+                }
+            }
+        }
+        // The trend and a slow oscillation are nearly collinear; the ridge keeps the
+        // factor finite without moving a well-posed fit.
+        let ridge = 1e-9 * g.trace();
+        for a in 0..k {
+            g[(a, a)] += ridge;
+        }
+        let ch = Cholesky::new(g)?;
+        let ahead = DVector::from_vec(row(1.0));
+        let mut rss = 0.0;
+        let mut values = Vec::with_capacity(self.series.len());
+        for (y, w) in self.series.iter().zip(&self.weights) {
+            let mut r = DVector::<f64>::zeros(k);
+            for (ri, yi) in rows.iter().zip(y) {
+                for a in 0..k {
+                    r[a] += ri[a] * yi;
+                }
+            }
+            let c = ch.solve(&r);
+            let yy: f64 = y.iter().map(|v| v * v).sum();
+            rss += w * (yy - c.dot(&r)).max(0.0);
+            values.push(c.dot(&ahead));
+        }
+        let forecast = values.chunks(2).map(|v| [v[0], v[1]]).collect();
+        Some(MotionFit { rss, terms: k, forecast })
+    }
+}
+
+/// The same curve with its s origin moved to where α₁, the e^{2πis} term of
+/// x + iy, is real and positive. With g = [1, sin 2πks…, cos 2πks…] (k = 1..M),
+/// α₁ = ((c₁ˣ + s₁ʸ) + i(c₁ʸ − s₁ˣ)) / 2, and moving the origin by φ turns the
+/// k-th sine/cosine pair of each coordinate by 2πkφ.
+pub fn in_standard_phase(b: &[[f64; 2]]) -> Coefficients {
+    let m = (b.len() - 1) / 2;
+    let mut out = b.to_vec();
+    if m == 0 {
+        return out;
+    }
+    let (s1, c1) = (b[1], b[m + 1]);
+    let (re, im) = (c1[0] + s1[1], c1[1] - s1[0]);
+    if re == 0.0 && im == 0.0 {
+        return out;
+    }
+    let phi = -im.atan2(re) / std::f64::consts::TAU;
+    for k in 1..=m {
+        let (sn, cs) = (std::f64::consts::TAU * k as f64 * phi).sin_cos();
+        for c in 0..2 {
+            let (sk, ck) = (b[k][c], b[m + k][c]);
+            out[k][c] = sk * cs - ck * sn;
+            out[m + k][c] = sk * sn + ck * cs;
+        }
+    }
+    out
+}
+
+/// Mean over s of |γ₁(s) − γ₂(s)|², by Parseval: the constant term counts whole,
+/// each sine and cosine half.
+pub fn curve_distance_sq(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
+    a.iter()
+        .zip(b)
+        .enumerate()
+        .map(|(k, (p, q))| parseval_weight(k) * ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)))
+        .sum()
+}
+
+fn parseval_weight(term: usize) -> f64 {
+    if term == 0 { 1.0 } else { 0.5 }
+}
+
+fn blend(mean: &mut Option<f64>, x: f64) {
+    *mean = Some(match *mean {
+        None => x,
+        Some(m) => m + SCORE_WEIGHT * (x - m),
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Coefficients of a circle of radius r centred at (cx, 0), M = 1 (g = [1, sin, cos]).
+    fn circle(cx: f64, r: f64) -> Coefficients {
+        vec![[cx, 0.0], [0.0, r], [r, 0.0]]
+    }
+
+    /// (forecast error, persistence error) at every tick where the model was used.
+    fn run(truth: impl Fn(f64) -> Coefficients, horizon: usize, ticks: usize) -> Vec<(f64, f64)> {
+        let mut d = CoefficientDynamics::new(horizon);
+        let mut out = Vec::new();
+        for k in 0..ticks {
+            let f = d.observe(k, Some(&truth(k as f64)), curve_distance_sq).unwrap();
+            let want = truth((k + horizon) as f64);
+            if f.method == Method::Motion {
+                out.push((
+                    curve_distance_sq(&f.b, &want).sqrt(),
+                    curve_distance_sq(&truth(k as f64), &want).sqrt(),
+                ));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn a_breathing_circle_is_forecast_closely() {
+        // Radius 50 + 10 sin(0.03 t), one tick a second, a 30-s horizon.
+        let truth = |t: f64| circle(0.0, 50.0 + 10.0 * (0.03 * t).sin());
+        let scored = run(truth, 30, 600);
+        assert!(scored.len() > 300, "the model takes over: {}", scored.len());
+        let err: f64 = scored.iter().map(|s| s.0).sum::<f64>() / scored.len() as f64;
+        let pers: f64 = scored.iter().map(|s| s.1).sum::<f64>() / scored.len() as f64;
+        // ω comes from a grid, so not exact; persistence errs by 5.5 m on average.
+        assert!(err < 0.05 * pers, "forecast {err} m, persistence {pers} m");
+    }
+
+    #[test]
+    fn a_steady_drift_is_forecast_exactly() {
+        let truth = |t: f64| circle(3.0 + 0.2 * t, 40.0);
+        let scored = run(truth, 20, 300);
+        assert!(!scored.is_empty());
+        for (err, pers) in scored {
+            // Exact but for the normal equations' ridge of 1e-9 of their trace, which
+            // moves the fitted coefficients (tens of metres) by about 1e-7 of themselves.
+            assert!(err < 1e-7 * 80.0 && (pers - 4.0).abs() < 1e-9, "{err} vs {pers}");
+        }
+    }
+
+    #[test]
+    fn a_still_boundary_gives_a_still_forecast() {
+        let mut d = CoefficientDynamics::new(6);
+        for k in 0..100 {
+            let f = d.observe(k, Some(&circle(1.0, 7.0)), curve_distance_sq).unwrap();
+            assert!(curve_distance_sq(&f.b, &circle(1.0, 7.0)) < 1e-18);
+        }
+    }
+
+    #[test]
+    fn the_method_that_has_done_best_lately_is_chosen() {
+        // A random walk of the centre: nothing to learn. Whatever is chosen has the
+        // lowest running score among the methods scored enough.
+        let mut rng = 12345u64;
+        let mut centre = 0.0;
+        let mut d = CoefficientDynamics::new(10);
+        for k in 0..2000 {
+            rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            centre += ((rng >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2.0;
+            let f = d.observe(k, Some(&circle(centre, 10.0)), curve_distance_sq).unwrap();
+            let chosen = METHODS.iter().position(|m| *m == f.method).unwrap();
+            let best = d
+                .tracks
+                .iter()
+                .filter(|t| t.scores >= MIN_SCORES)
+                .filter_map(|t| t.error)
+                .fold(f64::INFINITY, f64::min);
+            if best.is_finite() {
+                assert_eq!(d.tracks[chosen].error.unwrap(), best);
+            }
+        }
+        assert!(d.tracks.iter().all(|t| t.scores > 1000));
+    }
+
+    #[test]
+    fn moving_the_origin_of_s_does_not_change_the_standard_phase() {
+        use crate::estimation::basis::{Basis, TimeScaling};
+        use crate::estimation::curve::fourier_curve;
+        // An off-centre ellipse with a second harmonic, M = 2: [1, s1, s2, c1, c2].
+        let b: Coefficients = vec![[3.0, -1.0], [0.4, 20.0], [0.3, -0.2], [40.0, 1.5], [-0.7, 0.9]];
+        let basis = Basis::new(2, 0, TimeScaling::IDENTITY);
+        // The same curve with s shifted by 0.13: sample it there and refit by projection.
+        let k = 512;
+        let shifted: Vec<[f64; 2]> = {
+            let pts = fourier_curve(&basis, &b, k);
+            let mut g = vec![0.0; 5];
+            let mut out = vec![[0.0; 2]; 5];
+            for j in 0..k {
+                basis.fourier_terms(j as f64 / k as f64, &mut g);
+                let p = pts[(j + (0.13 * k as f64) as usize) % k];
+                for (o, gb) in out.iter_mut().zip(&g) {
+                    o[0] += p.x * gb / k as f64;
+                    o[1] += p.y * gb / k as f64;
+                }
+            }
+            out.iter().enumerate().map(|(i, o)| if i == 0 { *o } else { [2.0 * o[0], 2.0 * o[1]] }).collect()
+        };
+        let (a, s) = (in_standard_phase(&b), in_standard_phase(&shifted));
+        assert!(curve_distance_sq(&b, &shifted) > 10.0, "the shift moved the coefficients");
+        assert!(curve_distance_sq(&a, &s) < 1e-6, "{a:?} vs {s:?}");
+    }
+}

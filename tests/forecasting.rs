@@ -1,0 +1,101 @@
+//! Forecasts, bands and early estimates (issue 11), on the shipped scenarios,
+//! against the truth the fleet never sees and the trivial forecast, persistence,
+//! scored at the same ticks.
+
+mod common;
+
+use boundary_fleet::runner::{self, RunOptions};
+use boundary_fleet::scenario::ForecastModel;
+
+fn mean(s: &boundary_fleet::metrics::stats::StatsSummary) -> f64 {
+    s.mean.expect("measured")
+}
+
+#[test]
+fn the_learned_motion_beats_persistence_and_the_polynomial_on_the_paper_boundary() {
+    let mut s = common::scenario("paper-analytic");
+    assert_eq!(s.estimator.forecast_model, ForecastModel::Dynamics, "shipped with the learned motion");
+    let learned = runner::run(&s, &RunOptions::default()).unwrap().summary;
+    s.estimator.forecast_model = ForecastModel::Polynomial;
+    let paper = runner::run(&s, &RunOptions::default()).unwrap().summary;
+    // Persistence is the same in both: the estimates are.
+    assert_eq!(learned.persistence_delta, paper.persistence_delta);
+    assert_eq!(learned.delta, paper.delta);
+    let (f, p, poly) =
+        (mean(&learned.forecast_delta), mean(&learned.persistence_delta), mean(&paper.forecast_delta));
+    // Measured: 11.3 % against persistence's 14.8 % and the polynomial's 18.8 %.
+    assert!(f < 0.8 * p, "forecast {f}, persistence {p}");
+    assert!(
+        paper.forecast_skill.unwrap() < 0.0,
+        "the paper's extrapolation loses to persistence: {poly} vs {p}"
+    );
+    assert!(learned.forecast_skill.unwrap() > 0.2);
+}
+
+#[test]
+fn the_learned_motion_never_does_much_worse_than_persistence() {
+    // Where the estimates jitter more than the boundary moves in a horizon, there is
+    // nothing to learn, and the rolling-origin check falls back to persistence.
+    for name in ["advected-dye", "paper-analytic-boats", "fault-dropout"] {
+        let out = runner::run(&common::scenario(name), &RunOptions::default()).unwrap().summary;
+        let (f, p) = (mean(&out.forecast_delta), mean(&out.persistence_delta));
+        assert!(f < 1.1 * p, "{name}: forecast {f}, persistence {p}");
+    }
+}
+
+#[test]
+fn the_band_is_calibrated_on_the_paper_boundary() {
+    let out = runner::run(&common::scenario("paper-analytic"), &RunOptions::default()).unwrap().summary;
+    let coverage = mean(&out.band_coverage);
+    // A calibrated ±2σ band covers about 95 %; measured 96.2 %.
+    assert!((0.85..=0.99).contains(&coverage), "band coverage {coverage}");
+    let forecast = mean(&out.forecast_band_coverage);
+    assert!((0.80..=1.0).contains(&forecast), "forecast band coverage {forecast}");
+}
+
+#[test]
+fn estimates_start_within_a_minute_of_enclosure_and_stay_sane() {
+    let out = runner::run(&common::scenario("advected-dye"), &RunOptions::default()).unwrap();
+    let s = &out.summary;
+    let enclosed = s.enclosed_at_s.unwrap();
+    let first = s.first_estimate_at_s.unwrap();
+    let full = s.full_model_at_s.unwrap();
+    assert!(first - enclosed <= 60.0, "first estimate {first} s, enclosed {enclosed} s");
+    assert!(full - enclosed > 100.0, "the full model waits for full windows: {full} s");
+    // The early estimates are of a lowered degree, and not much worse than the full model.
+    assert!(s.early_delta.max.unwrap() < 0.25, "{:?}", s.early_delta);
+    assert!(mean(&s.early_delta) < 1.5 * mean(&s.delta), "{:?} vs {:?}", s.early_delta, s.delta);
+    // The timeline marks both.
+    let texts: Vec<&str> = out.events.iter().map(|e| e.text.as_str()).collect();
+    assert!(texts.iter().any(|t| t.starts_with("first estimate at t =")), "{texts:?}");
+    assert!(texts.iter().any(|t| t.starts_with("full model (time degree 2) takes over")), "{texts:?}");
+}
+
+#[test]
+fn early_estimates_of_large_fleets_do_not_blow_up() {
+    // Nine robots fill a third of the paper's window in a few seconds, too soon for a
+    // time slope: the narrowest band picks the degree the data support.
+    let mut s = common::scenario("paper-analytic");
+    s.fleet.robots = 9;
+    s.duration = 120.0;
+    let out = runner::run(&s, &RunOptions { keep_history: true, ..Default::default() }).unwrap();
+    let early: Vec<f64> = out.history.iter().filter_map(|r| r.early_delta).collect();
+    assert!(early.len() > 20, "{} early estimates", early.len());
+    assert!(early.iter().all(|&d| d < 0.1), "early δ up to {:?}", early.iter().cloned().fold(0.0, f64::max));
+}
+
+#[test]
+fn the_window_is_the_fleets_so_more_robots_help() {
+    // The paper's k = 399 samples in all: δ falls as robots are added (Sec. 6.1).
+    let means: Vec<f64> = [3, 7]
+        .iter()
+        .map(|&n| {
+            let mut s = common::scenario("paper-analytic");
+            s.fleet.robots = n;
+            mean(&runner::run(&s, &RunOptions::default()).unwrap().summary.delta)
+        })
+        .collect();
+    // Measured 1.33 % and 0.31 %; the paper's claim for n = 7 is δ < 1 %.
+    assert!(means[0] < 0.02 && means[1] < 0.005, "{means:?}");
+    assert!(means[1] < 0.3 * means[0], "{means:?}");
+}
