@@ -331,3 +331,35 @@ fn the_online_sigma_band_widens_where_the_ridge_fills_in() {
     assert!(lo > 0.0);
     assert!(hi > 1e4 * fit.sigma(), "{hi} vs {}", fit.sigma());
 }
+
+/// The band's scatter counts only how far samples lie across the curve: samples
+/// pushed ±d along the true normal of a circle give d, samples slid along it none.
+#[test]
+fn normal_scatter_measures_distance_across_the_curve_only() {
+    let basis = Basis::new(4, 0, TimeScaling::IDENTITY);
+    let (r, d) = (30.0, 0.4);
+    let on_circle = |s: f64, radius: f64| DVec2::new(radius * (TAU * s).cos(), radius * (TAU * s).sin());
+    let across: Vec<Sample> = (0..400)
+        .map(|k| {
+            let s = k as f64 / 400.0;
+            let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+            Sample { t: 0.0, s, p: on_circle(s, r + sign * d) }
+        })
+        .collect();
+    let fit = batch::fit(&basis, &across, None).unwrap();
+    let scatter = fit.normal_scatter(&across);
+    assert!((scatter - d).abs() < 0.02 * d, "scatter {scatter}, want {d}");
+    // Labels off by a fiftieth of a lap: the points are on the curve, just mislabelled.
+    let along: Vec<Sample> = (0..400)
+        .map(|k| {
+            let s = k as f64 / 400.0;
+            let slip = if k % 2 == 0 { 0.02 } else { -0.02 };
+            Sample { t: 0.0, s, p: on_circle(s + slip, r) }
+        })
+        .collect();
+    let fit = batch::fit(&basis, &along, None).unwrap();
+    let residual = fit.sigma();
+    let scatter = fit.normal_scatter(&along);
+    assert!(residual > 1.0, "the plain residual sees the slips: {residual}");
+    assert!(scatter < 0.02 * residual, "across the curve: {scatter}");
+}

@@ -45,11 +45,26 @@ fn two_robot_counts_by_two_seeds_give_four_sane_rows_and_plots() {
         assert!(enclosed > 0.0 && enclosed < 60.0);
         assert!(r[col("ring_messages")].parse::<u64>().unwrap() > 0);
     }
-    for plot in
-        ["delta_over_time.svg", "forecast_by_poly.svg", "delta_vs_samples.svg", "estimator_vs_baseline.svg"]
-    {
+    for plot in [
+        "delta_over_time.svg",
+        "forecast_by_poly.svg",
+        "forecast_vs_horizon.svg",
+        "delta_vs_samples.svg",
+        "estimator_vs_baseline.svg",
+    ] {
         let svg = std::fs::read_to_string(dir.join(plot)).unwrap();
         assert!(svg.contains("<svg") && svg.contains("δ"), "{plot} has labels");
+    }
+    // Forecast and persistence against the horizon: the same at 0 s, and persistence
+    // worse the further ahead (the paper's boundary breathes with a 209-s period).
+    let (h, rows) = read_results(&dir.join("forecast_vs_horizon.csv")).unwrap();
+    assert_eq!(h, ["horizon_s", "forecast_delta_mean", "persistence_delta_mean", "delta_mean"]);
+    let num = |r: &Vec<String>, i: usize| r[i].parse::<f64>().unwrap();
+    assert_eq!(rows.len(), 7);
+    assert_eq!(num(&rows[0], 0), 0.0);
+    assert_eq!(num(&rows[0], 1), num(&rows[0], 2));
+    for w in rows.windows(2) {
+        assert!(num(&w[1], 0) > num(&w[0], 0) && num(&w[1], 2) > num(&w[0], 2), "{rows:?}");
     }
 }
 
@@ -74,6 +89,7 @@ fn shards_merge_into_the_unsharded_sweep() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(comparable(&merged), comparable(&whole));
     assert!(merged.join("forecast_by_poly.svg").exists());
+    assert!(merged.join("forecast_vs_horizon.svg").exists());
 }
 
 #[test]

@@ -122,17 +122,34 @@ impl CurveFit {
     /// component along the curve's normal at the sample's s. Errors along the curve
     /// (in the labels s) do not move the boundary, so they are left out.
     pub fn normal_scatter<'a>(&self, samples: impl IntoIterator<Item = &'a Sample>) -> f64 {
-        const DS: f64 = 1e-4;
         let (mut sum, mut n) = (0.0, 0usize);
+        let mut g = vec![0.0; self.basis.fourier_len()];
         for smp in samples {
-            let tangent = self.point(smp.t, smp.s + DS) - self.point(smp.t, smp.s - DS);
+            let (point, tangent) = self.point_and_tangent(smp.t, smp.s, &mut g);
             let normal = DVec2::new(tangent.y, -tangent.x).normalize_or_zero();
-            let r = smp.p - self.point(smp.t, smp.s);
-            sum += r.dot(normal).powi(2);
+            sum += (smp.p - point).dot(normal).powi(2);
             n += 1;
         }
         let dof = n.saturating_sub(self.basis.dim()).max(1);
         (sum / dof as f64).sqrt()
+    }
+
+    /// γ̂(t, s) and ∂γ̂/∂s, from one evaluation of g(s): the derivative of the k-th
+    /// sine is 2πk times the k-th cosine, and of the cosine −2πk times the sine.
+    fn point_and_tangent(&self, t: f64, s: f64, g: &mut [f64]) -> (DVec2, DVec2) {
+        let b = self.coefficients_at(t);
+        let m = self.basis.fourier;
+        self.basis.fourier_terms(s, g);
+        let mut p = DVec2::new(b[0][0], b[0][1]);
+        let mut d = DVec2::ZERO;
+        for k in 1..=m {
+            let w = std::f64::consts::TAU * k as f64;
+            let (sk, ck) = (g[k], g[m + k]);
+            let (bs, bc) = (DVec2::from(b[k]), DVec2::from(b[m + k]));
+            p += bs * sk + bc * ck;
+            d += (bs * ck - bc * sk) * w;
+        }
+        (p, d)
     }
 
     /// K points with their predictive σ.

@@ -7,11 +7,19 @@ use rerun::blueprint::{
 pub fn default_layout() -> Blueprint {
     let map = Spatial2DView::new("map").with_origin("/world");
     let plots = Vertical::new([
-        ContainerLike::from(TimeSeriesView::new("δ: estimate, forecast, baseline").with_contents([
-            "/metrics/delta",
-            "/metrics/forecast_delta",
-            "/metrics/baseline_delta",
-        ])),
+        ContainerLike::from(
+            TimeSeriesView::new("δ: estimate, forecast, persistence, baseline").with_contents([
+                "/metrics/delta",
+                "/metrics/early_delta",
+                "/metrics/forecast_delta",
+                "/metrics/persistence_delta",
+                "/metrics/baseline_delta",
+            ]),
+        ),
+        ContainerLike::from(
+            TimeSeriesView::new("band coverage (share within 2σ)")
+                .with_contents(["/metrics/band_coverage", "/metrics/forecast_band_coverage"]),
+        ),
         ContainerLike::from(TimeSeriesView::new("tracking error (m)").with_origin("/metrics/tracking_error")),
         ContainerLike::from(
             TimeSeriesView::new("distribution error ε (m), total variation")

@@ -110,10 +110,14 @@ pub fn run_plan(
         b.finish_and_clear();
     }
     write_results(out, &plan.set_keys(), &results)?;
-    // The fixed-dataset forecast (Fig. 6) belongs to run 0, so to exactly one shard.
+    // The fixed-dataset forecast (Fig. 6) and the horizon experiment belong to run 0,
+    // so to exactly one shard.
     if specs.iter().any(|s| s.id == 0) {
         if let Err(e) = plots::forecast_experiment(plan, out) {
             eprintln!("warning: no forecast plot: {e}");
+        }
+        if let Err(e) = plots::horizon_experiment(plan, out) {
+            eprintln!("warning: no forecast-against-horizon plot: {e}");
         }
     }
     plots::draw_all(out, plan)?;
@@ -255,9 +259,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, String> {
             let id: u64 = r[0].parse().map_err(|_| format!("{}: bad run id `{}`", d.display(), r[0]))?;
             rows.insert(id, r);
             let src = d.join("runs").join(format!("{id:04}.csv"));
-            if id == 0 && d.join(plots::FORECAST_FILE).exists() {
-                std::fs::copy(d.join(plots::FORECAST_FILE), out.join(plots::FORECAST_FILE))
-                    .map_err(|e| e.to_string())?;
+            for file in [plots::FORECAST_FILE, plots::HORIZON_FILE] {
+                if id == 0 && d.join(file).exists() {
+                    std::fs::copy(d.join(file), out.join(file)).map_err(|e| e.to_string())?;
+                }
             }
             if src.exists() {
                 std::fs::copy(&src, out.join("runs").join(format!("{id:04}.csv")))

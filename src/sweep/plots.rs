@@ -1,6 +1,8 @@
 //! The sweep's SVG plots (plotters), each with axis labels and a legend:
 //!
 //! - `delta_over_time.svg`: δ over time for each robot count (paper Fig. 5);
+//! - `forecast_vs_horizon.svg`: mean δ of the forecast and of persistence against
+//!   horizons of 0–60 s, from the first run's scenario;
 //! - `forecast_by_poly.svg`: δ of fits with N = 0, 1, 2 to one fixed dataset (the
 //!   first run's final windows), over time, the last sample time marked (Fig. 6);
 //! - `delta_vs_samples.svg`: mean δ against the number of samples k in the fused
@@ -21,6 +23,7 @@ use crate::metrics::delta;
 use crate::runner::{self, RunOptions};
 
 pub const FORECAST_FILE: &str = "forecast.csv";
+pub const HORIZON_FILE: &str = "forecast_vs_horizon.csv";
 
 const SIZE: (u32, u32) = (900, 560);
 
@@ -146,8 +149,67 @@ pub fn forecast_experiment(plan: &Plan, out: &Path) -> Result<(), String> {
     std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// Horizons of `forecast_vs_horizon.csv`, s.
+pub const HORIZONS: [f64; 7] = [0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0];
+
+/// The first run's scenario again at each of [`HORIZONS`] (in parallel): mean δ of
+/// its forecast and of persistence at each. Writes `forecast_vs_horizon.csv`.
+pub fn horizon_experiment(plan: &Plan, out: &Path) -> Result<(), String> {
+    use rayon::prelude::*;
+    let base = plan.scenario_for(&plan.all_specs()[0]).map_err(|e| e.to_string())?;
+    let rows: Vec<Result<String, String>> = HORIZONS
+        .par_iter()
+        .map(|&h| {
+            let mut s = base.clone();
+            s.estimator.forecast = h;
+            let summary = runner::run(&s, &RunOptions::default()).map_err(|e| e.to_string())?.summary;
+            let cell = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
+            Ok(format!(
+                "{},{},{},{}",
+                summary.forecast_horizon_s,
+                cell(summary.forecast_delta.mean),
+                cell(summary.persistence_delta.mean),
+                cell(summary.delta.mean)
+            ))
+        })
+        .collect();
+    let mut text = String::from("horizon_s,forecast_delta_mean,persistence_delta_mean,delta_mean\n");
+    for r in rows {
+        text.push_str(&r?);
+        text.push('\n');
+    }
+    let path = out.join(HORIZON_FILE);
+    std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
 fn column(header: &[String], name: &str) -> Option<usize> {
     header.iter().position(|h| h == name)
+}
+
+/// Forecast and persistence against the horizon, from `forecast_vs_horizon.csv` when
+/// this directory has it.
+fn draw_horizon_plot(out: &Path) -> Result<(), String> {
+    let hpath = out.join(HORIZON_FILE);
+    if !hpath.exists() {
+        return Ok(());
+    }
+    let (hh, hrows) = read_results(&hpath)?;
+    let series_of = |name: &str, label: &str| -> Result<(String, Vec<(f64, f64)>), String> {
+        let c = column(&hh, name).ok_or_else(|| format!("{HORIZON_FILE}: no column {name}"))?;
+        let pts = hrows.iter().filter_map(|r| Some((r[0].parse().ok()?, r[c].parse().ok()?))).collect();
+        Ok((label.to_string(), pts))
+    };
+    line_chart(
+        &out.join("forecast_vs_horizon.svg"),
+        "Forecast against persistence",
+        "horizon (s)",
+        "mean δ at the forecast time",
+        &[
+            series_of("forecast_delta_mean", "forecast")?,
+            series_of("persistence_delta_mean", "persistence (estimate held)")?,
+        ],
+        None,
+    )
 }
 
 /// Draw every plot from the files in `out`.
@@ -201,6 +263,8 @@ pub fn draw_all(out: &Path, plan: &Plan) -> Result<(), String> {
             Some((last, " last sample")),
         )?;
     }
+
+    draw_horizon_plot(out)?;
 
     // Fig. 12: mean δ against the samples in the fused windows (`window`, all robots).
     let base_window =
