@@ -55,6 +55,8 @@ const SCORE_WEIGHT: f64 = 0.05;
 const OMEGA_GRID: usize = 40;
 /// Ticks between two searches for ω; between them the last choice is refitted.
 const SEARCH_EVERY: usize = 8;
+/// Most history points the search for ω looks at (every few ticks of a long history).
+const SEARCH_POINTS: usize = 90;
 
 /// Fourier coefficients of a curve: (x, y) per term of g(s).
 pub type Coefficients = Vec<[f64; 2]>;
@@ -178,9 +180,11 @@ impl CoefficientDynamics {
         if tick - first < MIN_HISTORY_HORIZONS * self.horizon_ticks || self.history.len() < 8 {
             return None;
         }
-        let samples = MotionSamples::new(&self.history, tick, self.horizon_ticks);
+        let samples = MotionSamples::new(&self.history, tick, self.horizon_ticks, 1);
         if self.omega.is_none() || self.since_search >= SEARCH_EVERY {
-            self.omega = Some(samples.best_omega((tick - first) as f64 / self.horizon_ticks as f64));
+            let stride = self.history.len().div_ceil(SEARCH_POINTS);
+            let sparse = MotionSamples::new(&self.history, tick, self.horizon_ticks, stride);
+            self.omega = Some(sparse.best_omega((tick - first) as f64 / self.horizon_ticks as f64));
             self.since_search = 0;
         }
         self.since_search += 1;
@@ -206,14 +210,16 @@ struct MotionFit {
 }
 
 impl MotionSamples {
-    fn new(history: &VecDeque<(usize, Coefficients)>, tick: usize, horizon: usize) -> Self {
-        let u = history.iter().map(|h| (h.0 as f64 - tick as f64) / horizon as f64).collect();
+    /// Every `stride`-th point of the history, the newest always included.
+    fn new(history: &VecDeque<(usize, Coefficients)>, tick: usize, horizon: usize, stride: usize) -> Self {
+        let picked: Vec<&(usize, Coefficients)> = history.iter().rev().step_by(stride.max(1)).collect();
+        let u = picked.iter().map(|h| (h.0 as f64 - tick as f64) / horizon as f64).collect();
         let len = history[0].1.len();
         let mut series = Vec::with_capacity(2 * len);
         let mut weights = Vec::with_capacity(2 * len);
         for k in 0..len {
             for c in 0..2 {
-                series.push(history.iter().map(|h| h.1[k][c]).collect());
+                series.push(picked.iter().map(|h| h.1[k][c]).collect());
                 weights.push(parseval_weight(k));
             }
         }

@@ -22,6 +22,9 @@ use crate::scenario::{ForecastModel, Scenario};
 
 /// Points at which the band (and the forecast's) is evaluated, drawn and scored.
 pub const BAND_POINTS: usize = 160;
+/// Points of the curves the dynamics model's rolling-origin check compares: it only
+/// ranks two methods, so a coarser δ (a third of the cost) does.
+const SCORE_POINTS: usize = 64;
 
 /// The fit made at one tick, with the curves the metrics score.
 pub struct Estimate {
@@ -122,7 +125,7 @@ impl EstimationStage {
             let b = self.current.as_ref().map(|e| e.fit.coefficients_at(t));
             // Forecasts are judged as curves, by δ against the fit at their time.
             let basis = self.estimator.basis();
-            let curve = |c: &[[f64; 2]]| fourier_curve(basis, c, BAND_POINTS);
+            let curve = |c: &[[f64; 2]]| fourier_curve(basis, c, SCORE_POINTS);
             let score = |forecast: &[[f64; 2]], fit: &[[f64; 2]]| delta(&curve(fit), &curve(forecast));
             let forecast = d.observe(tick, b.as_deref(), score);
             if let (Some(e), Some(f)) = (&mut self.current, forecast) {

@@ -7,6 +7,7 @@ use std::collections::VecDeque;
 use super::error::RunError;
 use super::estimate::EstimationStage;
 use super::fleet::Fleet;
+use crate::field::contour::Contour;
 use crate::geometry::{DVec2, nearest_edge, perimeter};
 use crate::metrics::{RunningStats, delta};
 
@@ -128,6 +129,8 @@ impl MetricsStage {
             samples_in_windows: input.samples_in_windows,
             windows_full: input.windows_full,
         };
+        let contour = (estimation.current().is_some() || !self.pending.is_empty())
+            .then(|| Contour::new(input.truth.to_vec()));
         if let Some(e) = estimation.current() {
             self.first_estimate_at.get_or_insert(input.t);
             row.degree = Some(e.degree);
@@ -136,7 +139,7 @@ impl MetricsStage {
                 self.full_model_at.get_or_insert(input.t);
                 row.delta = Some(d);
                 self.stats.delta.push(d);
-                let coverage = band_coverage(&e.band, input.truth);
+                let coverage = band_coverage(&e.band, contour.as_ref().expect("built with an estimate"));
                 row.band_coverage = Some(coverage);
                 self.stats.band_coverage.push(coverage);
                 // Forecasts are scored from the full model on, like δ.
@@ -160,17 +163,22 @@ impl MetricsStage {
             self.stats.tracking_error.push(mean(row.tracking_error.iter().copied()));
             self.stats.distribution_error.push(mean(row.distribution_error.iter().map(|e| e.abs())));
         }
-        self.score_due_forecast(input.tick, input.truth, &mut row);
+        if let Some(contour) = &contour {
+            self.score_due_forecast(input.tick, input.truth, contour, &mut row);
+        }
         self.last_row.insert(row)
     }
 
     /// Score the forecast (and persistence) made for this tick, if any.
-    fn score_due_forecast(&mut self, tick: usize, truth: &[DVec2], row: &mut MetricRow) {
+    fn score_due_forecast(&mut self, tick: usize, truth: &[DVec2], contour: &Contour, row: &mut MetricRow) {
         while self.pending.front().is_some_and(|f| f.due <= tick) {
             let p = self.pending.pop_front().expect("checked non-empty");
             if p.due == tick {
-                let (f, h, c) =
-                    (delta(truth, &p.forecast), delta(truth, &p.persistence), band_coverage(&p.band, truth));
+                let (f, h, c) = (
+                    delta(truth, &p.forecast),
+                    delta(truth, &p.persistence),
+                    band_coverage(&p.band, contour),
+                );
                 self.stats.forecast_delta.push(f);
                 self.stats.persistence_delta.push(h);
                 self.stats.forecast_band_coverage.push(c);
@@ -198,9 +206,10 @@ impl MetricsStage {
     }
 }
 
-/// Share of the band's points (p, σ) within 2σ of the true boundary.
-fn band_coverage(band: &[(DVec2, f64)], truth: &[DVec2]) -> f64 {
-    let inside = band.iter().filter(|(p, sigma)| nearest_edge(*p, truth).1 <= 2.0 * sigma).count();
+/// Share of the band's points (p, σ) within 2σ of the true boundary (a BVH over its
+/// edges: hundreds of points a tick against hundreds of edges).
+fn band_coverage(band: &[(DVec2, f64)], truth: &Contour) -> f64 {
+    let inside = band.iter().filter(|(p, sigma)| truth.signed_distance(*p).0.abs() <= 2.0 * sigma).count();
     inside as f64 / band.len().max(1) as f64
 }
 
