@@ -202,11 +202,17 @@ fn views_describe_one_instant() {
         // Noise and bias are metres, not tens of metres.
         assert!((fix - truth.position).length() < 10.0, "{fix:?} vs {:?}", truth.position);
     }
-    let estimate = sim.estimate_with_sigma(57).expect("estimating by 400 s");
+    let estimate = sim.estimate_band(57).expect("estimating by 400 s");
     assert_eq!(estimate.len(), 57);
     assert!(estimate.iter().all(|(p, sigma)| p.is_finite() && *sigma > 0.0));
-    let forecast = sim.forecast(33).unwrap();
+    // The views at any resolution agree with what was scored and drawn.
+    let e = sim.last_estimate().unwrap();
+    assert_eq!(sim.forecast(e.forecast.len()).unwrap(), e.forecast);
+    assert_eq!(sim.forecast_band(e.forecast_band.len()).unwrap(), e.forecast_band);
+    assert_eq!(sim.estimate_band(e.band.len()).unwrap(), e.band);
+    let forecast = sim.forecast_band(33).unwrap();
     assert_eq!(forecast.len(), 33);
+    assert!(forecast.iter().zip(sim.estimate_band(33).unwrap()).all(|(f, b)| f.1 >= b.1));
     assert_eq!(sim.forecast_horizon(), 30.0);
     let windows: Vec<usize> = (0..n).map(|i| sim.window_samples().filter(|(r, _)| *r == i).count()).collect();
     let per_robot = (s.estimator.window as usize).div_ceil(n);

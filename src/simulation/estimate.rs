@@ -44,6 +44,39 @@ pub struct Estimate {
     pub forecast_band: Vec<(DVec2, f64)>,
     /// Which method made the forecast (the polynomial model always extrapolates).
     pub forecast_method: Method,
+    /// The samples' scatter across the curve, m (the band's first term).
+    pub scatter: f64,
+    /// The forecast curve's Fourier coefficients.
+    pub forecast_coefficients: Vec<[f64; 2]>,
+    /// What the forecast adds to the band: the recent RMS error of its method,
+    /// per coordinate (dynamics model); `None`: the fit's own σ at t + horizon.
+    pub forecast_spread: Option<f64>,
+    horizon: f64,
+}
+
+impl Estimate {
+    /// γ̂(t, ·) with the band's σ at `points` points.
+    pub fn band(&self, points: usize) -> Vec<(DVec2, f64)> {
+        self.fit.curve_with_band(self.t, points, self.scatter)
+    }
+
+    /// The forecast for t + horizon at `points` points.
+    pub fn forecast(&self, points: usize) -> Vec<DVec2> {
+        fourier_curve(self.fit.basis(), &self.forecast_coefficients, points)
+    }
+
+    /// The forecast with its σ at `points` points.
+    pub fn forecast_band(&self, points: usize) -> Vec<(DVec2, f64)> {
+        match self.forecast_spread {
+            None => self.fit.curve_with_band(self.t + self.horizon, points, self.scatter),
+            Some(spread) => self
+                .forecast(points)
+                .into_iter()
+                .zip(self.band(points))
+                .map(|(p, (_, sigma))| (p, sigma.hypot(spread)))
+                .collect(),
+        }
+    }
 }
 
 pub struct EstimationStage {
@@ -129,14 +162,12 @@ impl EstimationStage {
             let score = |forecast: &[[f64; 2]], fit: &[[f64; 2]]| delta(&curve(fit), &curve(forecast));
             let forecast = d.observe(tick, b.as_deref(), score);
             if let (Some(e), Some(f)) = (&mut self.current, forecast) {
-                e.forecast = fourier_curve(e.fit.basis(), &f.b, self.points);
-                let bands = fourier_curve(e.fit.basis(), &f.b, e.band.len());
-                e.forecast_band = bands
-                    .into_iter()
-                    .zip(&e.band)
-                    .map(|(p, (_, sigma))| (p, f.spread.map_or(*sigma, |x| sigma.hypot(x))))
-                    .collect();
+                e.forecast_coefficients = f.b;
+                // Before any score, the band alone.
+                e.forecast_spread = Some(f.spread.unwrap_or(0.0));
                 e.forecast_method = f.method;
+                e.forecast = e.forecast(self.points);
+                e.forecast_band = e.forecast_band(e.band.len());
             }
         }
     }
@@ -167,28 +198,29 @@ impl EstimationStage {
             let highest = (laps.floor() as usize).checked_sub(1)?.min(by_time).min(n);
             self.narrowest_fit(t, &info, highest, ring)?
         };
-        let band_points = BAND_POINTS.min(self.points);
-        let curve = fit.curve(t, self.points);
-        let band = fit.curve_with_band(t, band_points, scatter);
-        let (forecast, forecast_band) = match self.model {
-            // Replaced by the dynamics' forecast in `update`.
-            ForecastModel::Dynamics => (curve.clone(), band.clone()),
-            ForecastModel::Polynomial => {
-                let ahead = t + self.horizon;
-                (fit.curve(ahead, self.points), fit.curve_with_band(ahead, band_points, scatter))
-            }
-        };
-        Some(Estimate {
+        let mut e = Estimate {
             t,
-            fit,
             degree,
             full_model: full,
-            curve,
-            band,
-            forecast,
-            forecast_band,
+            curve: fit.curve(t, self.points),
+            band: Vec::new(),
+            forecast: Vec::new(),
+            forecast_band: Vec::new(),
             forecast_method: Method::Polynomial,
-        })
+            scatter,
+            forecast_coefficients: fit.coefficients_at(t + self.horizon),
+            forecast_spread: None,
+            horizon: self.horizon,
+            fit,
+        };
+        // The dynamics model replaces the forecast in `update`.
+        let band_points = BAND_POINTS.min(self.points);
+        e.band = e.band(band_points);
+        if self.model == ForecastModel::Polynomial {
+            e.forecast = e.forecast(self.points);
+            e.forecast_band = e.forecast_band(band_points);
+        }
+        Some(e)
     }
 
     /// Of the degrees 0..=`highest`, the fit whose band at t is narrowest on average:

@@ -486,14 +486,20 @@ impl Simulation {
         self.last_estimate().map(|e| e.fit.curve(e.t, points))
     }
 
-    /// γ̂ at the last tick's time, with the predictive σ at each point.
-    pub fn estimate_with_sigma(&self, points: usize) -> Option<Vec<(DVec2, f64)>> {
-        self.last_estimate().map(|e| e.fit.curve_with_sigma(e.t, points))
+    /// γ̂ at the last tick's time with the band's σ at each point (where the
+    /// boundary may be: the scatter across the curve and the fit's own σ).
+    pub fn estimate_band(&self, points: usize) -> Option<Vec<(DVec2, f64)>> {
+        self.last_estimate().map(|e| e.band(points))
     }
 
     /// The forecast made at the last tick, for its time + [`Simulation::forecast_horizon`].
     pub fn forecast(&self, points: usize) -> Option<Vec<DVec2>> {
-        self.last_estimate().map(|e| e.fit.curve(e.t + self.estimation.horizon(), points))
+        self.last_estimate().map(|e| e.forecast(points))
+    }
+
+    /// The same with the forecast band's σ at each point.
+    pub fn forecast_band(&self, points: usize) -> Option<Vec<(DVec2, f64)>> {
+        self.last_estimate().map(|e| e.forecast_band(points))
     }
 
     /// The forecast horizon, s (a whole number of ticks).
