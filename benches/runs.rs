@@ -35,7 +35,7 @@ fn bench(c: &mut Criterion) {
 
     let mut pa9 = scenario("paper-analytic");
     pa9.fleet.robots = 9;
-    pa9.estimator.window = 60;
+    pa9.estimator.window = 60 * 9; // 60 samples per robot
     println!("realtime_factor paper-analytic n=9 with recording: {:.0}x", run_once(&pa9, true));
     g.bench_function("paper-analytic n=9 420 s, recording", |b| b.iter(|| run_once(&pa9, true)));
 
@@ -48,13 +48,13 @@ fn bench(c: &mut Criterion) {
 
     // Fleet size: robots share the loop, so they slow down as there are more of them
     // (the paper's trade-off), keeping about four samples between neighbours. Each
-    // window covers 60 s.
+    // robot's window covers 60 s (the fleet's window is k = 120 n samples).
     for n in [3usize, 9, 30, 100] {
         let mut s = scenario("paper-analytic");
         s.fleet.robots = n as i64;
         s.fleet.spread_fraction = 1.0;
         s.fleet.speed = (120.0 / n as f64).min(20.0);
-        s.estimator.window = 120;
+        s.estimator.window = 120 * n as i64;
         s.duration = 200.0;
         let rf = run_once(&s, false);
         println!("scaling paper-analytic 200 s n={n}: {:.3} s wall ({rf:.0}x)", 200.0 / rf);
