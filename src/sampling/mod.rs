@@ -16,6 +16,10 @@
 //!   real fleet would use the previous period's sum, here the current one is used
 //!   (the two differ by one period of motion).
 //!
+//! All of a period's messages are delivered within that period (the ring's latency
+//! is not modelled), so every sample offered after enclosure gets its s in the
+//! period it is taken, whatever n.
+//!
 //! After the initial parameterization, eq. 5 is re-applied every period on the
 //! current piecewise boundary, anchored at the leader (see
 //! [`CooperativeSampler::label_from_leader`]): the robots agree on s through the
@@ -129,10 +133,19 @@ impl CooperativeSampler {
     ) -> Vec<(usize, Sample)> {
         let members: Vec<usize> = ring.members().to_vec();
         let mut new_points: Vec<usize> = Vec::new();
+        let enclosed = self.enclosed_at.is_some();
+        let total = self.total_length;
         for &i in &members {
             if let Some(obs) = observations[i] {
                 let r = &mut self.robots[i];
-                r.path.push_back(PathPoint { t: obs.t, p: obs.p, s: f64::NAN, observed: true });
+                // After enclosure the new point gets a provisional s by arc length (last
+                // period's ℓ), so that a cut on the newest segment (a predecessor close
+                // behind) interpolates a finite s; labelling below replaces it.
+                let s = match r.path.back() {
+                    Some(prev) if enclosed && total > 0.0 => prev.s + prev.p.distance(obs.p) / total,
+                    _ => f64::NAN,
+                };
+                r.path.push_back(PathPoint { t: obs.t, p: obs.p, s, observed: true });
                 if r.path.len() > MAX_PATH_POINTS {
                     r.path.pop_front();
                 }
@@ -215,7 +228,10 @@ impl CooperativeSampler {
             let place = self.robots[first].cut_s.map(|c| {
                 let r = &self.robots[leader].path;
                 let n = r.len();
-                let predicted = if n >= 2 { r[n - 2].s + r[n - 2].p.distance(r[n - 1].p) / total } else { c };
+                let predicted = match n {
+                    2.. if r[n - 2].s.is_finite() => r[n - 2].s + r[n - 2].p.distance(r[n - 1].p) / total,
+                    _ => c,
+                };
                 predicted + gain * wrap_unit(c - predicted)
             });
             if let Some(sample) = self.advance_by_arc(leader, place) {
@@ -242,21 +258,28 @@ impl CooperativeSampler {
     }
 
     /// Label the newest path point: by arc length from the previous one, or at `place`
-    /// (mod 1) on the lap nearest that arc-length prediction. Never decreasing.
+    /// (mod 1) on the lap nearest that arc-length prediction. Never decreasing. A
+    /// robot whose previous point has no s takes `place` itself (it is unwrapped);
+    /// without one the point stays unlabelled: no sample leaves without a finite s.
     fn advance_by_arc(&mut self, i: usize, place: Option<f64>) -> Option<Sample> {
         let total = self.total_length;
         let r = &mut self.robots[i];
         let n = r.path.len();
-        if n < 2 || total <= 0.0 {
+        if n == 0 || total <= 0.0 {
             return None;
         }
-        let prev = r.path[n - 2];
-        let predicted = prev.s + prev.p.distance(r.path[n - 1].p) / total;
-        let s = match place {
-            Some(place) => predicted + wrap_unit(place - predicted),
-            None => predicted,
-        }
-        .max(prev.s);
+        let place = place.filter(|p| p.is_finite());
+        let s = match (n >= 2).then(|| r.path[n - 2]).filter(|prev| prev.s.is_finite()) {
+            Some(prev) => {
+                let predicted = prev.s + prev.p.distance(r.path[n - 1].p) / total;
+                match place {
+                    Some(place) => predicted + wrap_unit(place - predicted),
+                    None => predicted,
+                }
+                .max(prev.s)
+            }
+            None => place?,
+        };
         let last = &mut r.path[n - 1];
         last.s = s;
         Some(Sample { t: last.t, s, p: last.p })
