@@ -8,10 +8,19 @@
 //! boundary, a tangential ż), the nearest point of the path to z_{i−1} is used if
 //! it lies within `radius`/2 and is not the path's oldest end (the paper's second
 //! special case, p_i = z_{i−1}).
+//!
+//! A fast boundary moves further than the fixed radius between two neighbours'
+//! passes. After enclosure, where ż is the measured boundary velocity and the fixed
+//! radius finds nothing, [`find_cut_drifting`] lets the line reach as far as the
+//! boundary has moved since the robot laid each segment.
 
 use std::collections::VecDeque;
 
 use crate::geometry::{DVec2, closest_on_segment, segment_intersection};
+
+/// Allowance on the boundary's drift since a segment was laid: ż changes along the
+/// way and the track is not exactly where the boundary was.
+pub const DRIFT_MARGIN: f64 = 1.5;
 
 /// One point of a robot's path, with its curve parameter once one is assigned.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,19 +60,50 @@ pub fn find_cut(path: &VecDeque<PathPoint>, z: DVec2, zdot: DVec2, radius: f64) 
     if path.len() < 2 {
         return None;
     }
+    crossing(path, z, zdot, |_| radius).or_else(|| nearest(path, z, radius))
+}
+
+/// [`find_cut`], and where it finds nothing and `now` (the time of `z`) is given, the
+/// line again with `zdot` taken as the boundary's measured velocity: a segment laid
+/// at t may then cross it up to [`DRIFT_MARGIN`]·|ż|·(now − t) further from `z`,
+/// since the boundary has moved about |ż|·(now − t) since. Without this a fast
+/// boundary outruns the fixed radius when neighbours are seconds apart, and each
+/// uncut path makes its ℓ_i, and so every s after it, too large.
+pub fn find_cut_drifting(
+    path: &VecDeque<PathPoint>,
+    z: DVec2,
+    zdot: DVec2,
+    radius: f64,
+    now: Option<f64>,
+) -> Option<Cut> {
+    find_cut(path, z, zdot, radius).or_else(|| {
+        let now = now.filter(|_| path.len() >= 2)?;
+        let speed = DRIFT_MARGIN * zdot.length();
+        crossing(path, z, zdot, |t| radius + speed * (now - t).max(0.0))
+    })
+}
+
+/// The most recent crossing of the line through `z` along `zdot`, where the line
+/// reaches `reach(t)` either side of `z` for a segment whose older end was laid at t.
+fn crossing(path: &VecDeque<PathPoint>, z: DVec2, zdot: DVec2, reach: impl Fn(f64) -> f64) -> Option<Cut> {
     let dir = zdot.normalize_or_zero();
-    if dir != DVec2::ZERO {
-        let a = z - dir * radius;
-        let b = z + dir * radius;
-        for i in (0..path.len() - 1).rev() {
-            let (p, q) = (path[i].p, path[i + 1].p);
-            if let Some((_, v)) = segment_intersection(a, b, p, q) {
-                return Some(Cut { index: i, u: v, point: p.lerp(q, v) });
-            }
-        }
+    if dir == DVec2::ZERO {
+        return None;
     }
-    // The nearest point counts only if the predecessor has reached the path: not its
-    // oldest end, and within half the radius (a boat's tracking band, not a gap).
+    (0..path.len() - 1).rev().find_map(|i| {
+        let (p, q) = (path[i].p, path[i + 1].p);
+        let r = reach(path[i].t);
+        segment_intersection(z - dir * r, z + dir * r, p, q).map(|(_, v)| Cut {
+            index: i,
+            u: v,
+            point: p.lerp(q, v),
+        })
+    })
+}
+
+/// The nearest point counts only if the predecessor has reached the path: not its
+/// oldest end, and within half the radius (a boat's tracking band, not a gap).
+fn nearest(path: &VecDeque<PathPoint>, z: DVec2, radius: f64) -> Option<Cut> {
     let mut best: Option<(Cut, f64)> = None;
     for i in (0..path.len() - 1).rev() {
         let (c, u) = closest_on_segment(z, path[i].p, path[i + 1].p);
@@ -126,6 +166,24 @@ mod tests {
             .collect();
         let cut = find_cut(&path, DVec2::new(2.0, 1.0), DVec2::new(0.0, 1.0), 5.0).unwrap();
         assert_eq!(cut.index, 4);
+    }
+
+    #[test]
+    fn a_measured_zdot_reaches_as_far_as_the_boundary_drifted() {
+        // Laid at t = 0; at t = 10 the boundary, moving at 5 m/s, is 50 m further on.
+        let path: VecDeque<PathPoint> =
+            line_path(10).into_iter().map(|p| PathPoint { t: 0.0, ..p }).collect();
+        let (z, zdot) = (DVec2::new(3.5, 50.0), DVec2::new(0.0, 5.0));
+        assert!(find_cut(&path, z, zdot, 5.0).is_none());
+        assert!(find_cut_drifting(&path, z, zdot, 5.0, None).is_none(), "no time: the fixed radius");
+        // 5 + 1.5 · 5 m/s · 10 s = 80 m of reach.
+        let cut = find_cut_drifting(&path, z, zdot, 5.0, Some(10.0)).unwrap();
+        assert_eq!(cut.index, 3);
+        assert!((cut.point - DVec2::new(3.5, 0.0)).length() < 1e-12);
+        assert!(find_cut_drifting(&path, DVec2::new(3.5, 90.0), zdot, 5.0, Some(10.0)).is_none());
+        // Within the fixed radius the drift changes nothing.
+        let near = DVec2::new(3.5, 1.0);
+        assert_eq!(find_cut_drifting(&path, near, zdot, 5.0, Some(10.0)), find_cut(&path, near, zdot, 5.0));
     }
 
     #[test]

@@ -6,7 +6,8 @@
 //! place; every exchange goes through [`RingNetwork`] and is counted:
 //!
 //! - each period, robot i sends its sample and ż to its successor (forward);
-//! - with it, the successor cuts its own path P_{i+1} where i's ż line crosses it;
+//! - with it, the successor cuts its own path P_{i+1} where i's ż line crosses it
+//!   (after enclosure reaching as far as the boundary has drifted, see [`cut`]);
 //! - before enclosure, a flag token (logical AND) goes once round the ring; when
 //!   every robot's cut exists, the boundary is enclosed and the leader collects
 //!   the cut polylines P'_i and assigns s by eq. 5;
@@ -37,7 +38,7 @@ use std::collections::VecDeque;
 use crate::comms::RingNetwork;
 use crate::estimation::Sample;
 use crate::geometry::{DVec2, wrap_unit};
-use cut::{PathPoint, apply_cut, find_cut, path_length};
+use cut::{PathPoint, apply_cut, find_cut, find_cut_drifting, path_length};
 
 /// Fraction of the leader's label disagreement with robot 0 removed per sample.
 pub const LEADER_CONSENSUS_GAIN: f64 = 0.05;
@@ -83,6 +84,9 @@ struct RobotSampler {
 pub struct CooperativeSampler {
     robots: Vec<RobotSampler>,
     cut_radius: f64,
+    /// Whether ż is the boundary's measured velocity (not just a direction), so that
+    /// cuts may reach as far as the boundary has drifted ([`cut::find_cut_drifting`]).
+    measured_zdot: bool,
     enclosed_at: Option<f64>,
     total_length: f64,
 }
@@ -97,7 +101,21 @@ impl CooperativeSampler {
             cut_s: None,
             closed: false,
         };
-        Self { robots: vec![r; robots], cut_radius, enclosed_at: None, total_length: 0.0 }
+        Self {
+            robots: vec![r; robots],
+            cut_radius,
+            measured_zdot: false,
+            enclosed_at: None,
+            total_length: 0.0,
+        }
+    }
+
+    /// Observations carry the boundary's measured velocity as ż. After enclosure a cut
+    /// then reaches as far as the boundary has moved since the robot passed (before,
+    /// the fixed radius keeps the far side of the region from being taken for a crossing).
+    pub fn with_measured_zdot(mut self) -> Self {
+        self.measured_zdot = true;
+        self
     }
 
     pub fn enclosed_at(&self) -> Option<f64> {
@@ -160,11 +178,13 @@ impl CooperativeSampler {
 
         // Each robot cuts its own path with its predecessor's ż line.
         let mut cuts = Vec::with_capacity(members.len());
+        let drifting = self.measured_zdot && enclosed;
         for &i in &members {
             let pred = ring.predecessor(i);
-            let cut = self.robots[pred]
-                .latest
-                .and_then(|z| find_cut(&self.robots[i].path, z.p, z.zdot, self.cut_radius));
+            let cut = self.robots[pred].latest.and_then(|z| {
+                let now = drifting.then_some(z.t);
+                find_cut_drifting(&self.robots[i].path, z.p, z.zdot, self.cut_radius, now)
+            });
             self.robots[i].closed = cut.is_some();
             cuts.push((i, cut));
         }

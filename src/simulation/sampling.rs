@@ -31,7 +31,10 @@ impl SamplingStage {
         let cut_radius =
             4.0 * s.fleet.speed * s.sample_period + 3.0 * (s.sensing.gps_noise + s.sensing.gps_bias);
         Self {
-            sampler: CooperativeSampler::new(n, cut_radius),
+            sampler: match s.boundary_velocity() {
+                BoundaryVelocity::Measured => CooperativeSampler::new(n, cut_radius).with_measured_zdot(),
+                BoundaryVelocity::Perpendicular => CooperativeSampler::new(n, cut_radius),
+            },
             zdot_mode: s.boundary_velocity(),
             last_fix: vec![None; n],
             trails: vec![VecDeque::new(); n],
