@@ -1,4 +1,5 @@
-//! Large fleets (issue 18): labelling keeps up whatever the number of robots.
+//! Large fleets (issue 18): labelling keeps up whatever the number of robots, and a
+//! run whose labelling or estimation stalls says so.
 
 mod common;
 
@@ -49,4 +50,36 @@ fn a_predecessor_within_one_step_does_not_stall_the_labels() {
         }
     }
     assert!(periods_after > 300, "enclosed at {:?}", sampler.enclosed_at());
+}
+
+/// A run that encloses but ends before any window fills says so on stderr and in
+/// the summary, and reports the labelled share.
+#[test]
+fn a_run_that_never_estimates_says_so() {
+    let dir = common::tempdir("never-estimates");
+    let path = common::repo().join("scenarios/paper-analytic.toml");
+    let summary = dir.join("s.json");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_boundary-fleet"))
+        .arg("run")
+        .arg(&path)
+        .args(["--duration", "40", "--quiet", "--rrd"])
+        .arg(dir.join("s.rrd"))
+        .arg("--summary")
+        .arg(&summary)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    let want = format!(
+        "warning: {}: the boundary was enclosed at 17.0 s but no estimate was made in the 23.0 s after; \
+         an estimate needs every robot's window full (estimator.window = 133 samples, 66.5 s)",
+        path.display()
+    );
+    assert_eq!(err.trim(), want);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("labelled         100.0% of the samples due after enclosure"), "{stdout}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    assert_eq!(json["labelled_share"], 1.0);
+    assert_eq!(json["warnings"][0].as_str().unwrap(), want.trim_start_matches("warning: "));
+    assert!(json["delta"]["mean"].is_null());
 }

@@ -24,6 +24,7 @@ mod estimate;
 mod event;
 mod faults;
 pub mod fleet;
+pub mod health;
 mod measure;
 mod physics;
 mod sampling;
@@ -49,6 +50,7 @@ use control::ControlStage;
 use estimate::EstimationStage;
 use faults::FaultSchedule;
 use fleet::Fleet;
+use health::Health;
 use measure::{MetricsStage, TickInput};
 use sampling::SamplingStage;
 use sensing::SensingStage;
@@ -67,7 +69,8 @@ pub struct RunOutput {
     pub events: Vec<Event>,
     /// The samples in the ring's windows when the run ended (the final dataset).
     pub final_samples: Vec<Sample>,
-    /// Advice about the scenario (e.g. a window too short for its time polynomial).
+    /// Advice about the scenario (e.g. a window too short for its time polynomial),
+    /// then the run's own (labelling that stalled, an enclosure with no estimate after).
     pub warnings: Vec<String>,
 }
 
@@ -387,7 +390,7 @@ impl Simulation {
             history: Vec::new(),
             events: std::mem::take(&mut self.events),
             final_samples: self.estimation.estimator().samples(&self.ring).copied().collect(),
-            warnings: self.warnings.clone(),
+            warnings: self.all_warnings(),
         }
     }
 
@@ -543,6 +546,29 @@ impl Simulation {
         &self.warnings
     }
 
+    /// How labelling and estimation have gone so far (see [`health`]).
+    fn health(&self) -> Health<'_> {
+        let (due, labelled) = self.sampling.after_enclosure();
+        Health {
+            source: &self.scenario.source,
+            t: self.time(),
+            enclosed_at: self.sampler().enclosed_at(),
+            due,
+            labelled,
+            estimates: self.metrics.stats().delta.count(),
+            window: self.scenario.estimator.window as usize,
+            window_s: self.scenario.estimator.window as f64 * self.scenario.sample_period,
+        }
+    }
+
+    /// The scenario's advice and the run's own warnings so far (a stalled labelling,
+    /// no estimate after enclosure).
+    pub fn all_warnings(&self) -> Vec<String> {
+        let mut out = self.warnings.clone();
+        out.extend(self.health().warnings());
+        out
+    }
+
     /// The summary so far.
     pub fn summary(&self) -> Summary {
         let s = &self.scenario;
@@ -585,6 +611,8 @@ impl Simulation {
             forecast_horizon_s: self.estimation.horizon(),
             active_robots: self.active.iter().filter(|a| **a).count(),
             stopped_early: self.stopped_early,
+            labelled_share: self.health().labelled_share(),
+            warnings: self.all_warnings(),
         }
     }
 }

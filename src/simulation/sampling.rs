@@ -23,6 +23,9 @@ pub struct SamplingStage {
     trail_len: usize,
     /// Samples labelled so far.
     labelled: usize,
+    /// Samples offered in the periods after the enclosure, and how many of them got an s.
+    due_after_enclosure: usize,
+    labelled_after_enclosure: usize,
 }
 
 impl SamplingStage {
@@ -40,6 +43,8 @@ impl SamplingStage {
             trails: vec![VecDeque::new(); n],
             trail_len: ((s.recording.trail / s.sample_period).ceil() as usize).max(2),
             labelled: 0,
+            due_after_enclosure: 0,
+            labelled_after_enclosure: 0,
         }
     }
 
@@ -70,8 +75,13 @@ impl SamplingStage {
             }
         }
         let mut sampling_events = Vec::new();
+        let was_enclosed = self.sampler.enclosed_at().is_some();
         let labelled = self.sampler.step(&obs, ring, &mut sampling_events);
         self.labelled += labelled.len();
+        if was_enclosed {
+            self.due_after_enclosure += ring.members().iter().filter(|&&i| obs[i].is_some()).count();
+            self.labelled_after_enclosure += labelled.len();
+        }
         for e in sampling_events {
             let SamplingEvent::Enclosed { t: te } = e;
             events.push(Event::info(
@@ -109,5 +119,11 @@ impl SamplingStage {
 
     pub fn labelled(&self) -> usize {
         self.labelled
+    }
+
+    /// (samples due, samples labelled) in the periods after the enclosure: every
+    /// observation a ring member offers then should get its s in the same period.
+    pub fn after_enclosure(&self) -> (usize, usize) {
+        (self.due_after_enclosure, self.labelled_after_enclosure)
     }
 }

@@ -49,6 +49,13 @@ pub struct Summary {
     pub forecast_horizon_s: f64,
     pub active_robots: usize,
     pub stopped_early: bool,
+    /// Share of the samples offered after enclosure that got a curve parameter s
+    /// (null if never enclosed). Near 1 in a healthy run; the run warns below
+    /// `simulation::health::MIN_LABELLED_SHARE`.
+    pub labelled_share: Option<f64>,
+    /// The warnings the run printed on stderr: advice about the scenario, and
+    /// labelling or estimation that stalled.
+    pub warnings: Vec<String>,
 }
 
 impl Summary {
@@ -108,6 +115,12 @@ impl Summary {
         out.push_str(&format!("  forecast band    {}\n", f(&self.forecast_band_coverage, 100.0, "%")));
         out.push_str(&format!("  tracking error   {}\n", f(&self.tracking_error_m, 1.0, " m")));
         out.push_str(&format!("  distribution err {}\n", f(&self.distribution_error, 1.0, " m")));
+        if let Some(share) = self.labelled_share {
+            out.push_str(&format!(
+                "  labelled         {:.1}% of the samples due after enclosure\n",
+                100.0 * share
+            ));
+        }
         out
     }
 }
