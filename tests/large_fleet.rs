@@ -7,7 +7,88 @@ use std::f64::consts::TAU;
 
 use boundary_fleet::comms::RingNetwork;
 use boundary_fleet::geometry::DVec2;
+use boundary_fleet::metrics::stats::StatsSummary;
 use boundary_fleet::sampling::{CooperativeSampler, Observation};
+use boundary_fleet::scenario::{BoundaryConfig, Mode, Scenario};
+use boundary_fleet::simulation::Simulation;
+
+/// paper-analytic with `boundary.scale = 10` (a perimeter of 4-5.7 km), as issue 18 ran it.
+fn paper_analytic_scaled(robots: i64, duration: f64) -> Scenario {
+    let text = std::fs::read_to_string(common::repo().join("scenarios/paper-analytic.toml")).unwrap();
+    let text = text.replace("kind = \"analytic-paper\"", "kind = \"analytic-paper\"\nscale = 10.0");
+    let mut s = common::scenario_from(&text);
+    s.fleet.robots = robots;
+    s.duration = duration;
+    s.validate().unwrap();
+    s
+}
+
+/// Every sample due after enclosure is labelled, the first estimate comes within one
+/// window of enclosure and one is made at every tick after it. Returns δ's summary.
+fn assert_labels_and_estimates(s: &Scenario) -> StatsSummary {
+    let out = common::run_with_history(s);
+    let sum = &out.summary;
+    let enclosed = sum.enclosed_at_s.expect("encloses");
+    let share = sum.labelled_share.expect("samples were due after enclosure");
+    assert!(share >= 0.9, "labelled {share} of the samples due after enclosure");
+    assert!(out.warnings.is_empty(), "{:?}", out.warnings);
+    assert_eq!(sum.warnings, out.warnings);
+    let window_s = s.estimator.window as f64 * s.sample_period;
+    let first = out.history.iter().find(|r| r.delta.is_some()).expect("an estimate is made").t;
+    assert!(first <= enclosed + window_s, "first estimate at {first} s, enclosed at {enclosed} s");
+    let missing: Vec<f64> =
+        out.history.iter().filter(|r| r.t >= first && r.delta.is_none()).map(|r| r.t).collect();
+    assert!(missing.is_empty(), "no estimate at ticks {missing:?}");
+    sum.delta
+}
+
+/// Issue 18's run: 100 robots started on half the loop enclose at 154 s, and labelled
+/// 2% of their samples after that, so no window ever filled. (δ stays above 1% here:
+/// a 133-sample window is too long for this fast boundary even with exact labels;
+/// `large-fleet.toml` has the window for it.)
+#[test]
+fn a_hundred_robots_as_issue_18_ran_them_label_their_samples() {
+    assert_labels_and_estimates(&paper_analytic_scaled(100, 400.0));
+}
+
+/// `scenarios/large-fleet.toml`: 100 kinematic robots on the 10×-scaled paper boundary
+/// at 20 m/s, with a window for it: δ under 1% at every tick, not only on average
+/// (without cuts that reach as far as the boundary has drifted, it peaks at 3.6%).
+#[test]
+fn large_fleet_labels_its_samples_and_estimates_within_one_percent() {
+    let s = common::scenario("large-fleet");
+    assert_eq!(s.robots(), 100);
+    assert_eq!(s.fleet.mode, Mode::Kinematic);
+    assert_eq!(s.fleet.speed, 20.0);
+    assert!(matches!(s.boundary, BoundaryConfig::AnalyticPaper { scale, .. } if scale == 10.0));
+    let delta = assert_labels_and_estimates(&s);
+    let (mean, max) = (delta.mean.unwrap(), delta.max.unwrap());
+    assert!(mean < 0.01 && max < 0.01, "δ mean {mean}, max {max}");
+}
+
+/// 30 robots on the same boundary, as paper-analytic with `boundary.scale = 10`: the
+/// labels do not stall later in the run (in issue 18 only 200 samples were labelled
+/// between 500 and 600 s, where 6 000 were due).
+#[test]
+fn thirty_robots_keep_labelling_to_the_end_of_a_900_s_run() {
+    let s = paper_analytic_scaled(30, 900.0);
+    let mut sim = Simulation::new(&s).unwrap();
+    sim.advance(800.0).unwrap();
+    let at_800 = sim.summary().samples;
+    while !sim.is_finished() {
+        sim.step().unwrap();
+    }
+    assert!(sim.last_row().unwrap().delta.is_some(), "an estimate at the last tick");
+    let out = sim.finish().unwrap();
+    let sum = &out.summary;
+    assert_eq!(sum.duration_s, 900.0);
+    let share = sum.labelled_share.expect("encloses");
+    assert!(share >= 0.9, "labelled {share} of the samples due after enclosure");
+    // 30 robots, two samples a second each.
+    let last_100_s = sum.samples - at_800;
+    assert!(last_100_s >= 5400, "{last_100_s} samples labelled in the last 100 s, 6000 due");
+    assert!(out.warnings.is_empty(), "{:?}", out.warnings);
+}
 
 /// Robots on a static circle, the leader one metre ahead of its predecessor, less
 /// than one sample step: the leader's cut falls on its newest segment, before that

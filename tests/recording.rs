@@ -11,10 +11,18 @@ use boundary_fleet::simulation::Summary;
 #[test]
 fn short_run_of_each_shipped_scenario_writes_a_readable_rrd() {
     let dir = common::tempdir("rrd");
-    for name in ["paper-analytic", "paper-analytic-boats", "recorded-dye", "advected-dye", "fault-dropout"] {
+    for name in [
+        "paper-analytic",
+        "paper-analytic-boats",
+        "recorded-dye",
+        "advected-dye",
+        "fault-dropout",
+        "large-fleet",
+    ] {
         let mut s = common::scenario(name);
         // Long enough to enclose and fill the windows, so every entity appears.
         s.duration = match name {
+            "large-fleet" => 70.0,
             "paper-analytic" | "fault-dropout" => 120.0,
             "recorded-dye" => 150.0,
             _ => 320.0,
