@@ -12,12 +12,14 @@ use boundary_fleet::sampling::{CooperativeSampler, Observation};
 use boundary_fleet::scenario::{BoundaryConfig, Mode, Scenario};
 use boundary_fleet::simulation::Simulation;
 
-/// paper-analytic with `boundary.scale = 10` (a perimeter of 4-5.7 km), as issue 18 ran it.
+/// paper-analytic with `boundary.scale = 10` (a perimeter of 4-5.7 km), as issue 18 ran
+/// it: 133 samples (66.5 s) per robot in the window, as paper-analytic had then.
 fn paper_analytic_scaled(robots: i64, duration: f64) -> Scenario {
     let text = std::fs::read_to_string(common::repo().join("scenarios/paper-analytic.toml")).unwrap();
     let text = text.replace("kind = \"analytic-paper\"", "kind = \"analytic-paper\"\nscale = 10.0");
     let mut s = common::scenario_from(&text);
     s.fleet.robots = robots;
+    s.estimator.window = 133 * robots;
     s.duration = duration;
     s.validate().unwrap();
     s
@@ -133,17 +135,20 @@ fn a_predecessor_within_one_step_does_not_stall_the_labels() {
     assert!(periods_after > 300, "enclosed at {:?}", sampler.enclosed_at());
 }
 
-/// A run that encloses but ends before any window fills says so on stderr and in
-/// the summary, and reports the labelled share.
+/// A run that encloses but never makes an estimate says so on stderr and in the
+/// summary, and reports the labelled share. Here M = 64 needs 129 samples even for
+/// a time degree of 0, and 3 s after enclosure the ring has labelled 70.
 #[test]
 fn a_run_that_never_estimates_says_so() {
     let dir = common::tempdir("never-estimates");
-    let path = common::repo().join("scenarios/paper-analytic.toml");
+    let text = std::fs::read_to_string(common::repo().join("scenarios/paper-analytic.toml")).unwrap();
+    let path = dir.join("m64.toml");
+    std::fs::write(&path, text.replace("fourier = 10", "fourier = 64")).unwrap();
     let summary = dir.join("s.json");
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_boundary-fleet"))
         .arg("run")
         .arg(&path)
-        .args(["--duration", "40", "--quiet", "--rrd"])
+        .args(["--duration", "20", "--quiet", "--rrd"])
         .arg(dir.join("s.rrd"))
         .arg("--summary")
         .arg(&summary)
@@ -152,8 +157,8 @@ fn a_run_that_never_estimates_says_so() {
     assert!(out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     let want = format!(
-        "warning: {}: the boundary was enclosed at 17.0 s but no estimate was made in the 23.0 s after; \
-         an estimate needs every robot's window full (estimator.window = 133 samples, 66.5 s)",
+        "warning: {}: the boundary was enclosed at 17.0 s but no estimate was made in the 3.0 s after \
+         (estimator.window = 399 samples, 66.5 s of sampling)",
         path.display()
     );
     assert_eq!(err.trim(), want);
@@ -162,5 +167,5 @@ fn a_run_that_never_estimates_says_so() {
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
     assert_eq!(json["labelled_share"], 1.0);
     assert_eq!(json["warnings"][0].as_str().unwrap(), want.trim_start_matches("warning: "));
-    assert!(json["delta"]["mean"].is_null());
+    assert!(json["delta"]["mean"].is_null() && json["early_delta"]["mean"].is_null());
 }

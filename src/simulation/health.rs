@@ -18,9 +18,10 @@ pub struct Health<'a> {
     /// Samples offered by ring members in the periods after enclosure, and labelled.
     pub due: usize,
     pub labelled: usize,
-    /// Ticks at which an estimate was made and scored.
+    /// Ticks at which an estimate (early or full model) was made and scored.
     pub estimates: usize,
-    /// `[estimator] window` in samples and its span in seconds.
+    /// `[estimator] window` (the fleet's k samples) and the time its share of
+    /// samples takes each robot, s.
     pub window: usize,
     pub window_s: f64,
 }
@@ -48,7 +49,7 @@ impl Health<'_> {
         if self.estimates == 0 {
             out.push(format!(
                 "{file}: the boundary was enclosed at {enclosed:.1} s but no estimate was made in the {:.1} s \
-                 after; an estimate needs every robot's window full (estimator.window = {} samples, {:.1} s)",
+                 after (estimator.window = {} samples, {:.1} s of sampling)",
                 self.t - enclosed,
                 self.window,
                 self.window_s
@@ -70,7 +71,7 @@ mod tests {
             due,
             labelled,
             estimates,
-            window: 133,
+            window: 399,
             window_s: 66.5,
         }
     }
@@ -96,8 +97,8 @@ mod tests {
         );
         assert_eq!(
             w[1],
-            "s.toml: the boundary was enclosed at 154.0 s but no estimate was made in the 246.0 s after; an \
-             estimate needs every robot's window full (estimator.window = 133 samples, 66.5 s)"
+            "s.toml: the boundary was enclosed at 154.0 s but no estimate was made in the 246.0 s after \
+             (estimator.window = 399 samples, 66.5 s of sampling)"
         );
     }
 }

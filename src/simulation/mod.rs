@@ -555,9 +555,10 @@ impl Simulation {
             enclosed_at: self.sampler().enclosed_at(),
             due,
             labelled,
-            estimates: self.metrics.stats().delta.count(),
+            estimates: self.metrics.stats().delta.count() + self.metrics.stats().early_delta.count(),
             window: self.scenario.estimator.window as usize,
-            window_s: self.scenario.estimator.window as f64 * self.scenario.sample_period,
+            window_s: (self.scenario.estimator.window as usize).div_ceil(self.robots()) as f64
+                * self.scenario.sample_period,
         }
     }
 
