@@ -169,3 +169,17 @@ fn a_run_that_never_estimates_says_so() {
     assert_eq!(json["warnings"][0].as_str().unwrap(), want.trim_start_matches("warning: "));
     assert!(json["delta"]["mean"].is_null() && json["early_delta"]["mean"].is_null());
 }
+
+/// A fleet still bunched on half the loop when its short windows fill: no curve is
+/// fitted over the half with no samples (it measured δ up to 4980 % before), the
+/// first estimate waits until every part of the loop holds a sample.
+#[test]
+fn a_fleet_bunched_on_half_the_loop_waits_until_it_covers_it() {
+    let mut s = common::scenario("large-fleet");
+    s.fleet.spread_fraction = 0.5;
+    let out = boundary_fleet::runner::run(&s, &Default::default()).unwrap().summary;
+    let (enclosed, first) = (out.enclosed_at_s.unwrap(), out.first_estimate_at_s.unwrap());
+    assert!(first > enclosed + 20.0, "enclosed {enclosed} s, first estimate {first} s");
+    assert!(out.delta.max.unwrap() < 0.01, "{:?}", out.delta);
+    assert!(out.early_delta.max.is_none_or(|d| d < 0.05), "{:?}", out.early_delta);
+}

@@ -70,17 +70,23 @@ impl CurveFit {
     /// Fourier coefficients at time t: B(t) = Σₐ fₐ(t) Cₐ, as (2M+1) rows of (x, y).
     /// They describe the curve at t whatever the time scaling of the basis.
     pub fn coefficients_at(&self, t: f64) -> Vec<[f64; 2]> {
+        let mut b = vec![[0.0; 2]; self.basis.fourier_len()];
+        self.coefficients_into(t, &mut b);
+        b
+    }
+
+    /// [`CurveFit::coefficients_at`] into `b` (length 2M + 1), for hot loops.
+    fn coefficients_into(&self, t: f64, b: &mut [[f64; 2]]) {
         let g_len = self.basis.fourier_len();
         let mut f = [0.0; 8];
         self.basis.poly_terms(t, &mut f[..self.basis.poly + 1]);
-        let mut b = vec![[0.0; 2]; g_len];
+        b.fill([0.0; 2]);
         for (a, fa) in f.iter().enumerate().take(self.basis.poly + 1) {
             for (j, bj) in b.iter_mut().enumerate() {
                 bj[0] += fa * self.c[(a * g_len + j, 0)];
                 bj[1] += fa * self.c[(a * g_len + j, 1)];
             }
         }
-        b
     }
 
     /// K points γ̂(t, j/K), j = 0..K−1.
@@ -124,32 +130,16 @@ impl CurveFit {
     pub fn normal_scatter<'a>(&self, samples: impl IntoIterator<Item = &'a Sample>) -> f64 {
         let (mut sum, mut n) = (0.0, 0usize);
         let mut g = vec![0.0; self.basis.fourier_len()];
+        let mut b = vec![[0.0; 2]; self.basis.fourier_len()];
         for smp in samples {
-            let (point, tangent) = self.point_and_tangent(smp.t, smp.s, &mut g);
+            self.coefficients_into(smp.t, &mut b);
+            let (point, tangent) = point_and_tangent(&self.basis, &b, smp.s, &mut g);
             let normal = DVec2::new(tangent.y, -tangent.x).normalize_or_zero();
             sum += (smp.p - point).dot(normal).powi(2);
             n += 1;
         }
         let dof = n.saturating_sub(self.basis.dim()).max(1);
         (sum / dof as f64).sqrt()
-    }
-
-    /// γ̂(t, s) and ∂γ̂/∂s, from one evaluation of g(s): the derivative of the k-th
-    /// sine is 2πk times the k-th cosine, and of the cosine −2πk times the sine.
-    fn point_and_tangent(&self, t: f64, s: f64, g: &mut [f64]) -> (DVec2, DVec2) {
-        let b = self.coefficients_at(t);
-        let m = self.basis.fourier;
-        self.basis.fourier_terms(s, g);
-        let mut p = DVec2::new(b[0][0], b[0][1]);
-        let mut d = DVec2::ZERO;
-        for k in 1..=m {
-            let w = std::f64::consts::TAU * k as f64;
-            let (sk, ck) = (g[k], g[m + k]);
-            let (bs, bc) = (DVec2::from(b[k]), DVec2::from(b[m + k]));
-            p += bs * sk + bc * ck;
-            d += (bs * ck - bc * sk) * w;
-        }
-        (p, d)
     }
 
     /// K points with their predictive σ.
@@ -173,4 +163,22 @@ pub fn fourier_curve(basis: &Basis, b: &[[f64; 2]], k: usize) -> Vec<DVec2> {
             p
         })
         .collect()
+}
+
+/// The point and ∂/∂s of the curve with coefficients `b` at s, from one evaluation of
+/// g(s): the derivative of the k-th sine is 2πk times the k-th cosine, and of the
+/// cosine −2πk times the sine.
+fn point_and_tangent(basis: &Basis, b: &[[f64; 2]], s: f64, g: &mut [f64]) -> (DVec2, DVec2) {
+    let m = basis.fourier;
+    basis.fourier_terms(s, g);
+    let mut p = DVec2::from(b[0]);
+    let mut d = DVec2::ZERO;
+    for k in 1..=m {
+        let w = std::f64::consts::TAU * k as f64;
+        let (sk, ck) = (g[k], g[m + k]);
+        let (bs, bc) = (DVec2::from(b[k]), DVec2::from(b[m + k]));
+        p += bs * sk + bc * ck;
+        d += (bs * ck - bc * sk) * w;
+    }
+    (p, d)
 }

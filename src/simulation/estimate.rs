@@ -81,7 +81,6 @@ impl Estimate {
 
 pub struct EstimationStage {
     estimator: FleetEstimator,
-    model: ForecastModel,
     dynamics: Option<CoefficientDynamics>,
     points: usize,
     horizon: f64,
@@ -110,7 +109,6 @@ impl EstimationStage {
             .then(|| CoefficientDynamics::new(horizon_ticks));
         Self {
             estimator,
-            model: e.forecast_model,
             dynamics,
             points: e.points as usize,
             horizon: horizon_ticks as f64 * tick_period,
@@ -167,7 +165,11 @@ impl EstimationStage {
                 e.forecast_spread = Some(f.spread.unwrap_or(0.0));
                 e.forecast_method = f.method;
                 e.forecast = e.forecast(self.points);
-                e.forecast_band = e.forecast_band(e.band.len());
+                // As `Estimate::forecast_band`, reusing this tick's band.
+                let spread = e.forecast_spread.unwrap_or(0.0);
+                let points = e.forecast(e.band.len());
+                e.forecast_band =
+                    points.into_iter().zip(&e.band).map(|(p, (_, s))| (p, s.hypot(spread))).collect();
             }
         }
     }
@@ -181,6 +183,10 @@ impl EstimationStage {
         perimeter: f64,
         ring: &mut RingNetwork,
     ) -> Option<Estimate> {
+        // A curve fitted where no sample lies is a guess: every part of the loop first.
+        if !covers_the_loop(self.estimator.samples(ring)) {
+            return None;
+        }
         let info = self.estimator.fused(t, requester, ring);
         let n = self.estimator.basis().poly;
         let (fit, degree, scatter) = if full {
@@ -213,10 +219,11 @@ impl EstimationStage {
             horizon: self.horizon,
             fit,
         };
-        // The dynamics model replaces the forecast in `update`.
+        // The dynamics model, when it runs (a horizon of a tick or more), replaces
+        // the forecast in `update`.
         let band_points = BAND_POINTS.min(self.points);
         e.band = e.band(band_points);
-        if self.model == ForecastModel::Polynomial {
+        if self.dynamics.is_none() {
             e.forecast = e.forecast(self.points);
             e.forecast_band = e.forecast_band(band_points);
         }
@@ -261,5 +268,38 @@ impl EstimationStage {
 
     pub fn estimator(&self) -> &FleetEstimator {
         &self.estimator
+    }
+}
+
+/// Parts of the loop, in s, each of which must hold a sample before a fit is made.
+const COVERAGE_BINS: usize = 32;
+
+/// Whether the samples' s (mod 1) fall in every one of [`COVERAGE_BINS`] equal parts
+/// of the loop. A fleet that has enclosed the boundary but still bunches on part of
+/// it (started on half the loop, with short windows) leaves gaps the Fourier series
+/// would fill with anything.
+fn covers_the_loop<'a>(samples: impl IntoIterator<Item = &'a Sample>) -> bool {
+    let mut seen = [false; COVERAGE_BINS];
+    for s in samples {
+        let bin = (s.s.rem_euclid(1.0) * COVERAGE_BINS as f64) as usize;
+        seen[bin.min(COVERAGE_BINS - 1)] = true;
+    }
+    seen.iter().all(|&b| b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coverage_needs_every_part_of_the_loop() {
+        let at = |s: f64| Sample { t: 0.0, s, p: DVec2::ZERO };
+        let all: Vec<Sample> = (0..64).map(|k| at(3.0 + k as f64 / 64.0)).collect();
+        assert!(covers_the_loop(&all));
+        let half: Vec<Sample> = (0..64).map(|k| at(k as f64 / 128.0)).collect();
+        assert!(!covers_the_loop(&half));
+        let one_gap: Vec<Sample> =
+            all.iter().filter(|s| !(0.5..0.53).contains(&s.s.rem_euclid(1.0))).copied().collect();
+        assert!(!covers_the_loop(&one_gap));
     }
 }
