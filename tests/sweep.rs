@@ -44,6 +44,8 @@ fn two_robot_counts_by_two_seeds_give_four_sane_rows_and_plots() {
         let enclosed: f64 = r[col("enclosed_at_s")].parse().unwrap();
         assert!(enclosed > 0.0 && enclosed < 60.0);
         assert!(r[col("ring_messages")].parse::<u64>().unwrap() > 0);
+        let share: f64 = r[col("labelled_share")].parse().unwrap();
+        assert!(share > 0.9 && share <= 1.0, "labelled share {share}");
     }
     for plot in [
         "delta_over_time.svg",

@@ -30,7 +30,7 @@ pub struct RunResult {
 }
 
 /// Columns of `results.csv` after the run id, robots, seed and the `--set` keys.
-const SUMMARY_COLUMNS: [&str; 33] = [
+const SUMMARY_COLUMNS: [&str; 34] = [
     "status",
     "error",
     "enclosed_at_s",
@@ -62,6 +62,7 @@ const SUMMARY_COLUMNS: [&str; 33] = [
     "distribution_error_max",
     "distribution_error_final",
     "first_estimate_at_s",
+    "labelled_share",
     "wall_s",
     "realtime_factor",
 ];
@@ -187,6 +188,7 @@ pub fn write_results(out: &Path, set_keys: &[String], results: &[RunResult]) -> 
                     row.extend(stat_cells(st));
                 }
                 row.push(s.first_estimate_at_s.map_or(String::new(), |v| v.to_string()));
+                row.push(s.labelled_share.map_or(String::new(), |v| v.to_string()));
                 row.push(s.wall_s.to_string());
                 row.push(s.realtime_factor.to_string());
             }
