@@ -13,15 +13,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut scenario = Scenario::load(&path)?;
     scenario.duration = 200.0;
     let mut sim = Simulation::new(&scenario)?;
-    println!("{:>7}  {:>9}  {:>22}", "t (s)", "delta", "boat 0 (m)");
+    println!("{:>7}  {:>15}  {:>22}", "t (s)", "delta", "boat 0 (m)");
     while !sim.is_finished() {
         sim.advance(10.0)?;
-        let delta = match sim.last_row().and_then(|r| r.delta) {
-            Some(d) => format!("{:.3}%", 100.0 * d),
-            None => "none yet".to_string(),
+        // Before every window is full the estimate is an early one, of a lowered degree.
+        let delta = match sim.last_row().map(|r| (r.delta, r.early_delta)) {
+            Some((Some(d), _)) => format!("{:.3}%", 100.0 * d),
+            Some((None, Some(d))) => format!("{:.3}% early", 100.0 * d),
+            _ => "none yet".to_string(),
         };
         let p = sim.true_state(0).position;
-        println!("{:7.1}  {delta:>9}  ({:9.3}, {:9.3})", sim.time(), p.x, p.y);
+        println!("{:7.1}  {delta:>15}  ({:9.3}, {:9.3})", sim.time(), p.x, p.y);
     }
     let out = sim.finish()?;
     match out.summary.delta.mean {
