@@ -147,9 +147,9 @@ impl EstimationStage {
                 self.current = self.fit(t, requester, full, perimeter, ring);
             }
             // The baseline, like the paper's comparison, starts with the full windows.
-            let base = last_lap_polygon(self.estimator.samples(ring));
-            if full && base.len() >= 3 {
-                self.baseline = Some(base);
+            if full {
+                let base = last_lap_polygon(self.estimator.samples(ring));
+                self.baseline = (base.len() >= 3).then_some(base);
             }
         }
         if let Some(d) = &mut self.dynamics {
