@@ -69,13 +69,17 @@ impl Estimate {
     pub fn forecast_band(&self, points: usize) -> Vec<(DVec2, f64)> {
         match self.forecast_spread {
             None => self.fit.curve_with_band(self.t + self.horizon, points, self.scatter),
-            Some(spread) => self
-                .forecast(points)
-                .into_iter()
-                .zip(self.band(points))
-                .map(|(p, (_, sigma))| (p, sigma.hypot(spread)))
-                .collect(),
+            Some(spread) => self.widened(&self.band(points), spread),
         }
+    }
+
+    /// The forecast at the points of `band`, with the band's σ widened by `spread`.
+    fn widened(&self, band: &[(DVec2, f64)], spread: f64) -> Vec<(DVec2, f64)> {
+        self.forecast(band.len())
+            .into_iter()
+            .zip(band)
+            .map(|(p, (_, sigma))| (p, sigma.hypot(spread)))
+            .collect()
     }
 }
 
@@ -143,9 +147,7 @@ impl EstimationStage {
         if let (Some(perimeter), false) = (perimeter, members.is_empty()) {
             let requester = members[tick % members.len()];
             let full = self.windows_full(ring);
-            if full || self.samples_in_windows(ring) > 0 {
-                self.current = self.fit(t, requester, full, perimeter, ring);
-            }
+            self.current = self.fit(t, requester, full, perimeter, ring);
             // The baseline, like the paper's comparison, starts with the full windows.
             if full {
                 let base = last_lap_polygon(self.estimator.samples(ring));
@@ -162,14 +164,11 @@ impl EstimationStage {
             if let (Some(e), Some(f)) = (&mut self.current, forecast) {
                 e.forecast_coefficients = f.b;
                 // Before any score, the band alone.
-                e.forecast_spread = Some(f.spread.unwrap_or(0.0));
+                let spread = f.spread.unwrap_or(0.0);
+                e.forecast_spread = Some(spread);
                 e.forecast_method = f.method;
                 e.forecast = e.forecast(self.points);
-                // As `Estimate::forecast_band`, reusing this tick's band.
-                let spread = e.forecast_spread.unwrap_or(0.0);
-                let points = e.forecast(e.band.len());
-                e.forecast_band =
-                    points.into_iter().zip(&e.band).map(|(p, (_, s))| (p, s.hypot(spread))).collect();
+                e.forecast_band = e.widened(&e.band, spread);
             }
         }
     }
