@@ -110,45 +110,57 @@ fn an_unsound_hull_fails_check() {
     assert_one_clear_line(&err, &path, "boat.mass");
 }
 
-#[test]
-fn check_finds_a_missing_recorded_file() {
-    let dir = common::tempdir("check-missing-rec");
-    let path = dir.join("s.toml");
-    std::fs::write(&path, recorded_scenario("nope.csv")).unwrap();
-    let out = bin().arg("check").arg(&path).output().unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.contains("nope.csv") && err.contains("file not found"), "{err}");
-}
-
 fn recorded_scenario(csv_name: &str) -> String {
     GOOD.replace("kind = \"analytic-paper\"", &format!("kind = \"recorded\"\nfile = \"{csv_name}\""))
 }
 
+/// Run `command` (`run` or `check`) on a recorded-kind scenario reading `c.csv`,
+/// written with `csv` (`None`: no such file). The run must fail with one line on
+/// stderr, which is returned.
+fn failing_recorded_run(tag: &str, command: &str, csv: Option<&str>) -> String {
+    let dir = common::tempdir(tag);
+    if let Some(text) = csv {
+        std::fs::write(dir.join("c.csv"), text).unwrap();
+    }
+    let path = dir.join("s.toml");
+    std::fs::write(&path, recorded_scenario("c.csv")).unwrap();
+    let mut cmd = bin();
+    cmd.arg(command).arg(&path).current_dir(&dir);
+    if command == "run" {
+        cmd.arg("--quiet");
+    }
+    let out = cmd.output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    err
+}
+
 #[test]
 fn missing_recorded_file() {
-    let dir = common::tempdir("missing-rec");
-    let path = dir.join("s.toml");
-    std::fs::write(&path, recorded_scenario("nope.csv")).unwrap();
-    let out = bin().arg("run").arg(&path).arg("--quiet").current_dir(&dir).output().unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.contains("nope.csv") && err.contains("file not found"), "{err}");
+    let err = failing_recorded_run("missing-rec", "run", None);
+    assert!(err.contains("c.csv") && err.contains("file not found"), "{err}");
+}
+
+#[test]
+fn check_finds_a_missing_recorded_file() {
+    let err = failing_recorded_run("check-missing-rec", "check", None);
+    assert!(err.contains("c.csv") && err.contains("file not found"), "{err}");
 }
 
 #[test]
 fn nan_in_contour_csv() {
-    let dir = common::tempdir("nan");
-    std::fs::write(dir.join("c.csv"), "t,x,y\n0,0,0\n0,1,0\n0,1,nan\n").unwrap();
-    let path = dir.join("s.toml");
-    std::fs::write(&path, recorded_scenario("c.csv")).unwrap();
-    let out = bin().arg("run").arg(&path).arg("--quiet").current_dir(&dir).output().unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(err.lines().count(), 1, "{err}");
+    let err = failing_recorded_run("nan", "run", Some("t,x,y\n0,0,0\n0,1,0\n0,1,nan\n"));
     assert!(err.contains("c.csv: line 4, column y: must be a finite number (got nan)"), "{err}");
+}
+
+#[test]
+fn a_repeated_column_in_a_contour_csv_is_rejected_by_name() {
+    let err = failing_recorded_run("contour-dup", "run", Some("t,x,y,y\n0,0,0,0\n0,1,0,0\n0,1,1,1\n"));
+    assert!(
+        err.contains("c.csv: line 1: column `y` appears twice; each column may appear only once"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -262,22 +274,6 @@ fn fit_rejects_a_repeated_column_by_name() {
     assert!(!ok);
     assert_one_clear_line(&err, &path, "line 1");
     assert!(err.contains("column `x` appears twice; each column may appear only once"), "{err}");
-}
-
-#[test]
-fn a_repeated_column_in_a_contour_csv_is_rejected_by_name() {
-    let dir = common::tempdir("contour-dup");
-    std::fs::write(dir.join("c.csv"), "t,x,y,y\n0,0,0,0\n0,1,0,0\n0,1,1,1\n").unwrap();
-    let path = dir.join("s.toml");
-    std::fs::write(&path, recorded_scenario("c.csv")).unwrap();
-    let out = bin().arg("run").arg(&path).arg("--quiet").current_dir(&dir).output().unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(
-        err.contains("c.csv: line 1: column `y` appears twice; each column may appear only once"),
-        "{err}"
-    );
 }
 
 #[test]
