@@ -50,7 +50,7 @@ pub const MIN_HISTORY_HORIZONS: usize = 2;
 /// Scored forecasts needed before the model is trusted over persistence.
 pub const MIN_SCORES: usize = 5;
 /// Weight of the newest score in the running mean-square errors.
-const SCORE_WEIGHT: f64 = 0.05;
+const SCORE_WEIGHT: f64 = 0.02;
 /// Frequencies tried, log-spaced.
 const OMEGA_GRID: usize = 40;
 /// Ticks between two searches for ω; between them the last choice is refitted.
