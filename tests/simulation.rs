@@ -81,6 +81,9 @@ fn paper_analytic_summary_is_unchanged() {
 }
 
 /// The same for the physics scenario (Rapier boats, GPS noise, bow sensor).
+/// Re-pinned for issue 12, which changed what the boats do and sample: the search
+/// spiral (enclosed at 49.7 s, was 104 s), samples at the dye sensor's crossings and
+/// the relative GPS bias (δ 9.87 / 17.9 %, was 12.0 / 23.6 %).
 #[test]
 fn paper_analytic_boats_summary_is_unchanged() {
     let out = runner::run(&with_paper_model("paper-analytic-boats"), &RunOptions::default()).unwrap();
@@ -88,15 +91,15 @@ fn paper_analytic_boats_summary_is_unchanged() {
     assert_pinned(
         &out.summary,
         &Pinned {
-            enclosed_at_s: 104.0,
-            samples: 2503,
-            ring_messages: 11629,
-            ring_bytes: 54844219,
-            delta: [0.11999366220042897, 0.23640936501111878, 0.06630099279761337],
-            forecast_delta: [0.2760516594246447, 0.6061440263524356, 0.1962465891896782],
-            baseline_delta: [0.1490912565362493, 0.2596427795042602, 0.13111828357863425],
-            tracking_error_m: [0.15600963386357727, 1.231278665571762, 0.13704730626827635],
-            distribution_error: [2.415174323545996, 28.858915684960703, 3.7329917217171533],
+            enclosed_at_s: 49.675000000000004,
+            samples: 2651,
+            ring_messages: 12184,
+            ring_bytes: 58558921,
+            delta: [0.09871264403389356, 0.1787453517608701, 0.1787453517608701],
+            forecast_delta: [0.23907908524540575, 0.46397014114342916, 0.21135139475866285],
+            baseline_delta: [0.11757147400168601, 0.18969587384236603, 0.14383467999945898],
+            tracking_error_m: [0.12166769524846406, 0.2699179729276876, 0.12182308060154767],
+            distribution_error: [1.6403614509731421, 6.52633014024735, 1.1676154301045685],
         },
     );
 }

@@ -29,7 +29,7 @@
 //! then (the fleet never sees the truth), by a score the caller gives (the
 //! simulation uses δ between the two curves, which no parameterization can fool).
 //! The motion is used once it has been scored [`MIN_SCORES`] times and while its
-//! running score is the lower; persistence otherwise. The RMS distance of the
+//! running score is lower by [`SWITCH_MARGIN`]; persistence otherwise. The RMS distance of the
 //! chosen method's past forecasts to those fits gives the forecast's spread.
 //! (Adding the fit's own polynomial extrapolation as a third candidate was
 //! measured and made the shipped scenarios' forecasts worse: judged against later
@@ -49,6 +49,10 @@ pub const HISTORY_HORIZONS: usize = 6;
 pub const MIN_HISTORY_HORIZONS: usize = 2;
 /// Scored forecasts needed before the model is trusted over persistence.
 pub const MIN_SCORES: usize = 5;
+/// The learned motion replaces persistence only while its running score is this
+/// many times better: on the physics scenarios, where the estimates jitter, a
+/// near-tie flipped between the two and lost to persistence (1.06–1.20 of it).
+const SWITCH_MARGIN: f64 = 1.25;
 /// Weight of the newest score in the running mean-square errors.
 const SCORE_WEIGHT: f64 = 0.02;
 /// Frequencies tried, log-spaced.
@@ -143,10 +147,11 @@ impl CoefficientDynamics {
         let best = (0..METHODS.len())
             .filter(|&i| forecasts[i].is_some() && self.tracks[i].scores >= MIN_SCORES)
             .min_by(|&a, &b| {
-                self.tracks[a]
-                    .error
-                    .unwrap_or(f64::INFINITY)
-                    .total_cmp(&self.tracks[b].error.unwrap_or(f64::INFINITY))
+                let charged = |i: usize| {
+                    let margin = if METHODS[i] == Method::Persistence { 1.0 } else { SWITCH_MARGIN };
+                    margin * self.tracks[i].error.unwrap_or(f64::INFINITY)
+                };
+                charged(a).total_cmp(&charged(b))
             })
             .unwrap_or(0);
         let out = CoefficientForecast {
@@ -409,15 +414,15 @@ mod tests {
             rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             centre += ((rng >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2.0;
             let f = d.observe(k, Some(&circle(centre, 10.0)), curve_distance_sq).unwrap();
+            // The motion is charged SWITCH_MARGIN times its score.
             let chosen = METHODS.iter().position(|m| *m == f.method).unwrap();
-            let best = d
-                .tracks
-                .iter()
-                .filter(|t| t.scores >= MIN_SCORES)
-                .filter_map(|t| t.error)
+            let charged = |i: usize| d.tracks[i].error.map(|e| if i == 0 { e } else { SWITCH_MARGIN * e });
+            let best = (0..METHODS.len())
+                .filter(|&i| d.tracks[i].scores >= MIN_SCORES)
+                .filter_map(charged)
                 .fold(f64::INFINITY, f64::min);
             if best.is_finite() {
-                assert_eq!(d.tracks[chosen].error.unwrap(), best);
+                assert_eq!(charged(chosen).unwrap(), best);
             }
         }
         assert!(d.tracks.iter().all(|t| t.scores > 1000));

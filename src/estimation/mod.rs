@@ -17,6 +17,7 @@ pub mod batch;
 pub mod curve;
 pub mod dynamics;
 pub mod fusion;
+pub mod gps_bias;
 pub mod information;
 pub mod rls;
 pub mod samples_csv;

@@ -38,6 +38,10 @@ pub struct EstimatorConfig {
     /// How the forecast is made; the paper's polynomial unless set.
     #[serde(default = "default_forecast_model")]
     pub forecast_model: ForecastModel,
+    /// Correct each boat's samples by its GPS bias relative to the fleet, measured
+    /// against the fused curve (`estimation::gps_bias`).
+    #[serde(default)]
+    pub relative_gps_bias: bool,
     /// Points on each drawn/evaluated curve.
     #[serde(default = "default_points")]
     pub points: i64,
@@ -71,6 +75,7 @@ impl Default for EstimatorConfig {
             forgetting: 1.0,
             forecast: default_forecast(),
             forecast_model: default_forecast_model(),
+            relative_gps_bias: false,
             points: default_points(),
         }
     }

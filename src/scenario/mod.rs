@@ -14,6 +14,7 @@ mod estimator;
 mod faults;
 mod fleet;
 mod recording;
+mod sampling;
 mod sensing;
 
 use std::path::{Path, PathBuf};
@@ -28,6 +29,7 @@ pub use estimator::{EstimatorConfig, ForecastModel};
 pub use faults::{CurrentFault, DropoutFault, FaultsConfig, GpsOutageFault, Side, ThrusterStuckFault};
 pub use fleet::{FleetConfig, Mode, StartConfig, StartKind};
 pub use recording::RecordingConfig;
+pub use sampling::{SamplingConfig, SamplingMode};
 pub use sensing::{BoundaryVelocity, SensingConfig};
 
 /// Upper bound on fleet size; beyond this the ring protocol is not meaningful here.
@@ -51,6 +53,8 @@ pub struct Scenario {
     pub boat: BoatConfig,
     #[serde(default)]
     pub sensing: SensingConfig,
+    #[serde(default)]
+    pub sampling: SamplingConfig,
     #[serde(default)]
     pub estimator: EstimatorConfig,
     #[serde(default)]

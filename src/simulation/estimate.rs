@@ -14,6 +14,7 @@ use crate::comms::RingNetwork;
 use crate::estimation::baseline::last_lap_polygon;
 use crate::estimation::curve::fourier_curve;
 use crate::estimation::dynamics::{CoefficientDynamics, Method};
+use crate::estimation::gps_bias::RelativeBias;
 use crate::estimation::fusion::FleetEstimator;
 use crate::estimation::{CurveFit, Information, Sample};
 use crate::geometry::DVec2;
@@ -86,6 +87,7 @@ impl Estimate {
 pub struct EstimationStage {
     estimator: FleetEstimator,
     dynamics: Option<CoefficientDynamics>,
+    bias: Option<RelativeBias>,
     points: usize,
     horizon: f64,
     /// Samples per lap of the boundary, per metre of it: 1 / (cruise speed × sample period).
@@ -111,9 +113,11 @@ impl EstimationStage {
         );
         let dynamics = (e.forecast_model == ForecastModel::Dynamics && horizon_ticks > 0)
             .then(|| CoefficientDynamics::new(horizon_ticks));
+        let bias = e.relative_gps_bias.then(|| RelativeBias::new(s.robots(), per_robot));
         Self {
             estimator,
             dynamics,
+            bias,
             points: e.points as usize,
             horizon: horizon_ticks as f64 * tick_period,
             samples_per_metre: 1.0 / (s.fleet.speed * s.sample_period),
@@ -125,6 +129,10 @@ impl EstimationStage {
 
     pub fn ingest(&mut self, labelled: Vec<(usize, Sample)>) {
         for (robot, sample) in labelled {
+            let sample = match &mut self.bias {
+                Some(b) => b.correct(robot, sample),
+                None => sample,
+            };
             self.estimator.add_sample(robot, sample);
         }
     }
@@ -148,6 +156,9 @@ impl EstimationStage {
             let requester = members[tick % members.len()];
             let full = self.windows_full(ring);
             self.current = self.fit(t, requester, full, perimeter, ring);
+            if let (Some(b), Some(e)) = (&mut self.bias, &self.current) {
+                b.update(&e.fit, ring.members());
+            }
             // The baseline, like the paper's comparison, starts with the full windows.
             if full {
                 let base = last_lap_polygon(self.estimator.samples(ring));

@@ -586,6 +586,7 @@ impl Simulation {
             wall_s,
             realtime_factor: if wall_s > 0.0 { t / wall_s } else { f64::INFINITY },
             enclosed_at_s: self.sampler().enclosed_at(),
+            acquired_at_s: self.sensing.acquired_at().to_vec(),
             samples: self.sampling.labelled(),
             ring_messages: traffic.messages,
             ring_bytes: traffic.bytes,

@@ -12,11 +12,12 @@ use crate::estimation::Sample;
 use crate::field::BoundaryField;
 use crate::geometry::DVec2;
 use crate::sampling::{CooperativeSampler, Observation, SamplingEvent};
-use crate::scenario::{BoundaryVelocity, Scenario};
+use crate::scenario::{BoundaryVelocity, SamplingMode, Scenario};
 
 pub struct SamplingStage {
     sampler: CooperativeSampler,
     zdot_mode: BoundaryVelocity,
+    mode: SamplingMode,
     last_fix: Vec<Option<(f64, DVec2)>>,
     /// Each boat's true position at its recent samples, for drawing.
     trails: Vec<VecDeque<DVec2>>,
@@ -39,6 +40,7 @@ impl SamplingStage {
                 BoundaryVelocity::Perpendicular => CooperativeSampler::new(n, cut_radius),
             },
             zdot_mode: s.boundary_velocity(),
+            mode: s.sampling.mode,
             last_fix: vec![None; n],
             trails: vec![VecDeque::new(); n],
             trail_len: ((s.recording.trail / s.sample_period).ceil() as usize).max(2),
@@ -63,12 +65,12 @@ impl SamplingStage {
         let n = self.last_fix.len();
         let mut obs: Vec<Option<Observation>> = vec![None; n];
         for i in (0..n).filter(|&i| active[i] && sensing.on_edge(i, t)) {
-            let Some(fix) = sensing.reading(i).and_then(|r| r.fix) else {
+            let Some((ts, p)) = self.offered(i, t, sensing) else {
                 continue;
             };
-            let zdot = self.zdot(i, t, fix, fleet, field);
-            self.last_fix[i] = Some((t, fix));
-            obs[i] = Some(Observation { t, p: fix, zdot });
+            let zdot = self.zdot(i, ts, p, fleet, field);
+            self.last_fix[i] = Some((ts, p));
+            obs[i] = Some(Observation { t: ts, p, zdot });
             self.trails[i].push_back(fleet.state(i).position);
             if self.trails[i].len() > self.trail_len {
                 self.trails[i].pop_front();
@@ -90,6 +92,19 @@ impl SamplingStage {
             ));
         }
         labelled
+    }
+
+    /// What robot i offers this period, (time, position): its fix on the clock, or
+    /// its newest crossing if that is newer than the last one offered.
+    fn offered(&self, i: usize, t: f64, sensing: &SensingStage) -> Option<(f64, DVec2)> {
+        match self.mode {
+            SamplingMode::Clock => sensing.reading(i)?.fix.map(|f| (t, f)),
+            SamplingMode::Crossings => {
+                let c = sensing.crossing(i)?;
+                let fresh = self.last_fix[i].is_none_or(|(t0, _)| c.t > t0);
+                fresh.then_some((c.t, c.p))
+            }
+        }
     }
 
     /// ż at a fix: the field's, or the perpendicular of the boat's own track (Sec. 2.3).

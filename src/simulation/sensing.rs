@@ -7,7 +7,17 @@ use super::fleet::Fleet;
 use crate::boats::sensing::{Reading, Sensor};
 use crate::control::mixer::MotionEstimate;
 use crate::field::BoundaryField;
+use crate::geometry::DVec2;
 use crate::scenario::{Mode, Scenario};
+
+/// Where and when a boat's dye sensor last toggled, as the boat itself knows it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Crossing {
+    pub t: f64,
+    /// The sensor's position (fix plus the bow offset along the compass heading),
+    /// halfway between the readings on either side of the toggle.
+    pub p: DVec2,
+}
 
 pub struct SensingStage {
     sensors: Vec<Sensor>,
@@ -18,7 +28,11 @@ pub struct SensingStage {
     first_inside: Vec<Option<bool>>,
     /// Whether the boat has seen both sides of the edge (kinematic robots start on it).
     found: Vec<bool>,
+    acquired_at: Vec<Option<f64>>,
     last_crossing: Vec<Option<f64>>,
+    /// The newest crossing with a fix on both sides.
+    crossing: Vec<Option<Crossing>>,
+    bow_offset: f64,
     /// Physics: a boat whose sensor has not crossed for this long is off the boundary.
     max_crossing_gap: Option<f64>,
     in_outage: Vec<bool>,
@@ -51,7 +65,10 @@ impl SensingStage {
             track_motion: s.fleet.mode == Mode::Physics,
             first_inside: vec![None; n],
             found: vec![s.fleet.mode == Mode::Kinematic; n],
+            acquired_at: vec![(s.fleet.mode == Mode::Kinematic).then_some(0.0); n],
             last_crossing: vec![None; n],
+            crossing: vec![None; n],
+            bow_offset: s.sensing.bow_offset,
             max_crossing_gap,
             in_outage: vec![false; n],
         }
@@ -82,14 +99,37 @@ impl SensingStage {
             }
             match self.first_inside[i] {
                 None => self.first_inside[i] = Some(r.inside),
-                Some(first) if first != r.inside => self.found[i] = true,
+                Some(first) if first != r.inside && !self.found[i] => {
+                    self.found[i] = true;
+                    self.acquired_at[i] = Some(t);
+                    events.push(Event::info(t, format!("robot {i}: boundary acquired")));
+                }
                 _ => {}
             }
-            if self.readings[i].is_some_and(|prev| prev.inside != r.inside) {
+            if let Some(prev) = self.readings[i].filter(|prev| prev.inside != r.inside) {
                 self.last_crossing[i] = Some(t);
+                if let (Some(a), Some(b)) = (self.sensor_fix(&prev), self.sensor_fix(&r)) {
+                    self.crossing[i] = Some(Crossing { t: 0.5 * (prev.t + r.t), p: 0.5 * (a + b) });
+                }
             }
             self.readings[i] = Some(r);
         }
+    }
+
+    /// Where the boat believes its dye sensor is: its fix, plus the bow offset
+    /// along its compass heading.
+    fn sensor_fix(&self, r: &Reading) -> Option<DVec2> {
+        r.fix.map(|f| f + DVec2::new(r.heading.cos(), r.heading.sin()) * self.bow_offset)
+    }
+
+    /// Per boat, when it first saw both sides of the edge.
+    pub fn acquired_at(&self) -> &[Option<f64>] {
+        &self.acquired_at
+    }
+
+    /// Robot i's newest edge crossing.
+    pub fn crossing(&self, i: usize) -> Option<Crossing> {
+        self.crossing[i]
     }
 
     /// Robot i's latest reading.

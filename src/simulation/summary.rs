@@ -15,6 +15,9 @@ pub struct Summary {
     pub wall_s: f64,
     pub realtime_factor: f64,
     pub enclosed_at_s: Option<f64>,
+    /// Per boat, when its dye sensor first saw both sides of the edge (kinematic
+    /// robots start on it: 0).
+    pub acquired_at_s: Vec<Option<f64>>,
     /// Samples given a curve parameter and passed to the estimator.
     pub samples: usize,
     pub ring_messages: u64,
@@ -88,6 +91,9 @@ impl Summary {
             "  enclosed at      {}\n",
             self.enclosed_at_s.map_or("never".to_string(), |t| format!("{t:.1} s"))
         ));
+        let acquired: Vec<String> =
+            self.acquired_at_s.iter().map(|t| t.map_or("never".to_string(), |t| format!("{t:.1}"))).collect();
+        out.push_str(&format!("  acquired at      {} s\n", acquired.join(", ")));
         out.push_str(&format!(
             "  samples          {}   ring: {} messages, {} bytes, {} resent\n",
             self.samples, self.ring_messages, self.ring_bytes, self.ring_resent

@@ -1,0 +1,86 @@
+//! Physics boats' sampling (issue 12): samples at the dye sensor's crossings, the
+//! relative GPS bias, the search spiral, and the shipped physics scenarios' figures.
+
+mod common;
+
+use boundary_fleet::field::{AnalyticPaperField, BoundaryField};
+use boundary_fleet::geometry::{DVec2, nearest_edge};
+use boundary_fleet::runner::{self, RunOptions};
+use boundary_fleet::scenario::{SamplingMode, Scenario};
+use boundary_fleet::simulation::Simulation;
+
+fn mean(s: &boundary_fleet::metrics::stats::StatsSummary) -> f64 {
+    s.mean.unwrap()
+}
+
+/// Mean distance of the window's samples to the true boundary at their own times,
+/// with the GPS error switched off, so what is left is where the samples were taken.
+fn sample_offset(mode: SamplingMode) -> f64 {
+    let mut s = common::scenario("paper-analytic-boats");
+    s.duration = 400.0;
+    s.sensing.gps_noise = 0.0;
+    s.sensing.gps_bias = 0.0;
+    s.sampling.mode = mode;
+    let truth = AnalyticPaperField { scale: 0.2, offset: DVec2::ZERO, time_scale: 0.5, current: DVec2::ZERO };
+    let mut sim = Simulation::new(&s).unwrap();
+    while !sim.is_finished() {
+        sim.step().unwrap();
+    }
+    let d: Vec<f64> = sim.window_samples().map(|(_, x)| nearest_edge(x.p, &truth.polygon(x.t)).1).collect();
+    assert!(d.len() > 300, "{} samples", d.len());
+    d.iter().sum::<f64>() / d.len() as f64
+}
+
+#[test]
+fn crossing_samples_lie_on_the_edge_where_clocked_fixes_do_not() {
+    let (clock, crossings) = (sample_offset(SamplingMode::Clock), sample_offset(SamplingMode::Crossings));
+    eprintln!("mean sample offset: clock {clock:.3} m, crossings {crossings:.3} m");
+    // The hull zig-zags about the edge with its sensor 1.5 m ahead; the crossings are
+    // where the sensor toggled, within one physics step of travel (5 cm) and the
+    // compass heading's lag. Measured: 0.171 m and 0.042 m.
+    assert!(crossings < 0.3 * clock, "crossings {crossings} m, clock {clock} m");
+    assert!(crossings < 0.06, "crossings {crossings} m");
+}
+
+#[test]
+fn the_relative_gps_bias_improves_a_biased_fleet() {
+    let run = |correct: bool| {
+        let mut s = common::scenario("paper-analytic-boats");
+        s.duration = 600.0;
+        s.estimator.relative_gps_bias = correct;
+        runner::run(&s, &RunOptions::default()).unwrap().summary
+    };
+    let (off, on) = (run(false), run(true));
+    assert!(mean(&on.delta) < 0.9 * mean(&off.delta), "{:?} vs {:?}", on.delta, off.delta);
+}
+
+fn half_size_recorded_dye() -> Scenario {
+    let mut s = common::scenario("recorded-dye");
+    let text = std::fs::read_to_string(common::repo().join("scenarios/recorded-dye.toml")).unwrap();
+    assert!(text.contains("scale = 30.0"), "the shipped scale is 30");
+    s = common::scenario_from(&text.replace("scale = 30.0", "scale = 15.0"));
+    s.duration = 130.0;
+    s
+}
+
+#[test]
+fn boats_acquire_a_small_dye_patch_quickly_and_enclose_it() {
+    // The recorded dye at half its size starts smaller than the tank boats' old
+    // search arc (radius 0.67 m); one boat needed 280 s to lock on.
+    let out = runner::run(&half_size_recorded_dye(), &RunOptions::default()).unwrap().summary;
+    assert_eq!(out.acquired_at_s.len(), 3);
+    for (i, t) in out.acquired_at_s.iter().enumerate() {
+        assert!(t.is_some_and(|t| t <= 60.0), "boat {i} acquired at {t:?}");
+    }
+    assert!(out.enclosed_at_s.is_some_and(|t| t <= 120.0), "enclosed at {:?}", out.enclosed_at_s);
+}
+
+#[test]
+fn shipped_physics_scenarios_keep_their_accuracy() {
+    // Measured: recorded-dye 2.82 % against the baseline's 15.8 %; advected-dye 5.60 %.
+    let rec = runner::run(&common::scenario("recorded-dye"), &RunOptions::default()).unwrap().summary;
+    assert!(mean(&rec.delta) < 0.5 * mean(&rec.baseline_delta), "{:?} vs {:?}", rec.delta, rec.baseline_delta);
+    assert!(mean(&rec.delta) < 0.035, "{:?}", rec.delta);
+    let adv = runner::run(&common::scenario("advected-dye"), &RunOptions::default()).unwrap().summary;
+    assert!(mean(&adv.delta) < 0.06, "{:?}", adv.delta);
+}
