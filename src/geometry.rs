@@ -59,6 +59,24 @@ pub fn nearest_edge(p: DVec2, poly: &[DVec2]) -> (usize, f64) {
     (i, d2.sqrt())
 }
 
+/// Where `p` projects onto a closed polygon: (arc length from vertex 0 to the
+/// nearest point, as a fraction of the perimeter, and the distance to it).
+pub fn arc_fraction(p: DVec2, poly: &[DVec2]) -> (f64, f64) {
+    let n = poly.len();
+    let (mut along, mut best) = (0.0, (0.0, f64::INFINITY));
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        let (q, u) = closest_on_segment(p, a, b);
+        let d = q.distance(p);
+        let len = a.distance(b);
+        if d < best.1 {
+            best = (along + u * len, d);
+        }
+        along += len;
+    }
+    (if along > 0.0 { best.0 / along } else { 0.0 }, best.1)
+}
+
 /// Intersection of segment `a..b` with segment `c..d`: fractions `(u along ab, v along cd)`.
 pub fn segment_intersection(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> Option<(f64, f64)> {
     let r = b - a;
@@ -142,6 +160,15 @@ pub fn wrap_unit(d: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn arc_fraction_of_points_near_a_square() {
+        let sq = [DVec2::new(0.0, 0.0), DVec2::new(1.0, 0.0), DVec2::new(1.0, 1.0), DVec2::new(0.0, 1.0)];
+        let (f, d) = arc_fraction(DVec2::new(0.5, -0.2), &sq);
+        assert!((f - 0.125).abs() < 1e-12 && (d - 0.2).abs() < 1e-12);
+        let (f, d) = arc_fraction(DVec2::new(0.3, 1.1), &sq);
+        assert!((f - (2.7 / 4.0)).abs() < 1e-12 && (d - 0.1).abs() < 1e-12);
+    }
 
     #[test]
     fn square_area_and_orientation() {

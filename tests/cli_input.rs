@@ -303,3 +303,20 @@ fn fit_gives_range_errors_for_negative_and_large_counts() {
         assert_eq!(err.trim(), format!("error: {want}"), "{args:?}");
     }
 }
+
+#[test]
+fn crossing_samples_need_physics_boats() {
+    let text = format!("{GOOD}[sampling]\nmode = \"crossings\"\n");
+    let (ok, err, path) = check_text("crossings-kinematic", &text);
+    assert!(!ok);
+    assert_one_clear_line(&err, &path, "sampling.mode");
+    assert!(err.contains("\"clock\""), "{err}");
+}
+
+#[test]
+fn an_unknown_label_source_is_rejected_by_name() {
+    let text = format!("{GOOD}[sampling]\nlabels = \"oracle\"\n");
+    let (ok, err, path) = check_text("labels-unknown", &text);
+    assert!(!ok);
+    assert_one_clear_line(&err, &path, "sampling.labels");
+}

@@ -6,7 +6,7 @@ mod common;
 use boundary_fleet::field::{AnalyticPaperField, BoundaryField};
 use boundary_fleet::geometry::{DVec2, nearest_edge};
 use boundary_fleet::runner::{self, RunOptions};
-use boundary_fleet::scenario::{SamplingMode, Scenario};
+use boundary_fleet::scenario::{BoundaryVelocity, LabelSource, Mode, SamplingMode, Scenario};
 use boundary_fleet::simulation::Simulation;
 
 fn mean(s: &boundary_fleet::metrics::stats::StatsSummary) -> f64 {
@@ -83,4 +83,43 @@ fn shipped_physics_scenarios_keep_their_accuracy() {
     assert!(mean(&rec.delta) < 0.035, "{:?}", rec.delta);
     let adv = runner::run(&common::scenario("advected-dye"), &RunOptions::default()).unwrap().summary;
     assert!(mean(&adv.delta) < 0.06, "{:?}", adv.delta);
+}
+
+#[test]
+fn the_sample_diagnostics_agree_with_ground_truth() {
+    // Kinematic robots without GPS error sample exactly on the true polygon.
+    let mut s = common::scenario("paper-analytic");
+    s.duration = 150.0;
+    let ring = runner::run(&s, &RunOptions::default()).unwrap().summary;
+    assert!(ring.sample_offset_m.max.unwrap() < 1e-9, "{:?}", ring.sample_offset_m);
+    // The ring's arc-length labels err by a little (measured: 2.8 m RMS, chords of
+    // 10 m between samples on a loop of about 500 m); the true ones by nothing.
+    let label = ring.label_error_m.mean.unwrap();
+    assert!(label > 0.5 && label < 5.0, "ring labels err by {label} m");
+    s.sampling.labels = LabelSource::Truth;
+    let truth = runner::run(&s, &RunOptions::default()).unwrap().summary;
+    assert!(truth.label_error_m.max.unwrap() < 1e-9, "{:?}", truth.label_error_m);
+}
+
+/// paper-analytic-boats' boundary, with every source of error the breakdown
+/// (README, "Where the physics boats' error comes from") switches off.
+fn every_source_off(mut s: Scenario) -> Scenario {
+    s.sensing.gps_noise = 0.0;
+    s.sensing.gps_bias = 0.0;
+    s.sensing.boundary_velocity = Some(BoundaryVelocity::Measured);
+    s.sampling.labels = LabelSource::Truth;
+    s
+}
+
+#[test]
+fn with_every_source_switched_off_physics_boats_match_kinematic_robots() {
+    let physics = every_source_off(common::scenario("paper-analytic-boats"));
+    let mut kinematic = every_source_off(common::scenario("paper-analytic-boats"));
+    kinematic.fleet.mode = Mode::Kinematic;
+    kinematic.sampling.mode = SamplingMode::Clock;
+    let p = runner::run(&physics, &RunOptions::default()).unwrap().summary;
+    let k = runner::run(&kinematic, &RunOptions::default()).unwrap().summary;
+    // Measured: 4.30 % against the kinematic robots' 4.63 % (the shipped boats: 9.87 %).
+    // What is left is the method's on this boundary: its 200-s window against its motion.
+    assert!(mean(&p.delta) < 1.1 * mean(&k.delta), "physics {:?}, kinematic {:?}", p.delta, k.delta);
 }

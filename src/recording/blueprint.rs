@@ -25,6 +25,10 @@ pub fn default_layout() -> Blueprint {
             TimeSeriesView::new("distribution error ε (m), total variation")
                 .with_contents(["/metrics/distribution_error/**", "/metrics/total_variation"]),
         ),
+        ContainerLike::from(
+            TimeSeriesView::new("samples against the truth: offset, label error (m)")
+                .with_contents(["/metrics/sample_offset", "/metrics/label_error"]),
+        ),
         ContainerLike::from(TextLogView::new("events").with_origin("/events")),
     ]);
     Blueprint::new(

@@ -22,6 +22,8 @@
 //!   tracking_error/<i>          boat i's distance to the true boundary, m
 //!   distribution_error/<i>      ε_i, eq. 20, m
 //!   total_variation             e(t), eq. 21, m/s
+//!   sample_offset               the latest samples' mean distance to the true boundary, m
+//!   label_error                 RMS error of their labels s against the true arc length, m
 //! events                        text log: enclosed, robot dropped, messages resent, faults
 //! ```
 
@@ -41,6 +43,8 @@ pub const BAND_COVERAGE: &str = "metrics/band_coverage";
 pub const FORECAST_BAND_COVERAGE: &str = "metrics/forecast_band_coverage";
 pub const BASELINE_DELTA: &str = "metrics/baseline_delta";
 pub const TOTAL_VARIATION: &str = "metrics/total_variation";
+pub const SAMPLE_OFFSET: &str = "metrics/sample_offset";
+pub const LABEL_ERROR: &str = "metrics/label_error";
 pub const EVENTS: &str = "events";
 
 pub fn boat(i: usize) -> String {

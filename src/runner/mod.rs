@@ -93,7 +93,8 @@ pub fn history_csv(rows: &[MetricRow]) -> String {
     };
     let mut out = String::from(
         "t,delta,early_delta,degree,forecast_delta,persistence_delta,baseline_delta,band_coverage,\
-         forecast_band_coverage,tracking_error_m,distribution_error_m,total_variation,samples_in_windows,windows_full\n",
+         forecast_band_coverage,tracking_error_m,distribution_error_m,total_variation,samples_in_windows,windows_full,\
+         sample_offset_m,label_error_m\n",
     );
     for r in rows {
         let fields = [
@@ -111,6 +112,8 @@ pub fn history_csv(rows: &[MetricRow]) -> String {
             opt(r.total_variation),
             r.samples_in_windows.to_string(),
             r.windows_full.to_string(),
+            opt(r.sample_offset),
+            opt(r.label_error),
         ];
         out.push_str(&fields.join(","));
         out.push('\n');

@@ -62,6 +62,8 @@ impl RecordingObserver {
                 (ent::BAND_COVERAGE, row.band_coverage),
                 (ent::FORECAST_BAND_COVERAGE, row.forecast_band_coverage),
                 (ent::TOTAL_VARIATION, row.total_variation),
+                (ent::SAMPLE_OFFSET, row.sample_offset),
+                (ent::LABEL_ERROR, row.label_error),
             ] {
                 if let Some(v) = value {
                     rec.scalar(path, v)?;

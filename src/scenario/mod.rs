@@ -29,7 +29,7 @@ pub use estimator::{EstimatorConfig, ForecastModel};
 pub use faults::{CurrentFault, DropoutFault, FaultsConfig, GpsOutageFault, Side, ThrusterStuckFault};
 pub use fleet::{FleetConfig, Mode, StartConfig, StartKind};
 pub use recording::RecordingConfig;
-pub use sampling::{SamplingConfig, SamplingMode};
+pub use sampling::{LabelSource, SamplingConfig, SamplingMode};
 pub use sensing::{BoundaryVelocity, SensingConfig};
 
 /// Upper bound on fleet size; beyond this the ring protocol is not meaningful here.
@@ -131,6 +131,13 @@ impl Scenario {
         self.boundary.validate().map_err(|e| e.within("boundary"))?;
         self.fleet.validate().map_err(|e| e.within("fleet"))?;
         self.sensing.validate(self.dt).map_err(|e| e.within("sensing"))?;
+        if self.sampling.mode == SamplingMode::Crossings && self.fleet.mode == Mode::Kinematic {
+            return Err(InputError::arg(
+                "sampling.mode",
+                "\"crossings\" needs fleet.mode = \"physics\": kinematic robots ride the edge and never \
+                 cross it (allowed with kinematic robots: \"clock\")",
+            ));
+        }
         self.estimator.validate().map_err(|e| e.within("estimator"))?;
         self.faults.validate(self.fleet.robots).map_err(|e| e.within("faults"))?;
         self.recording.validate(self.dt, self.duration)

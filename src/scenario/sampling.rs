@@ -14,9 +14,23 @@ pub enum SamplingMode {
     Crossings,
 }
 
+/// Where the samples' curve parameter s comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LabelSource {
+    /// The ring's parameterization by arc length (Sec. 3, eq. 5; default).
+    #[default]
+    Ring,
+    /// The true arc-length position on the boundary: a diagnostic that switches
+    /// label errors off (the error breakdown in README).
+    Truth,
+}
+
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SamplingConfig {
     #[serde(default)]
     pub mode: SamplingMode,
+    #[serde(default)]
+    pub labels: LabelSource,
 }

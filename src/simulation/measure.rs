@@ -7,6 +7,7 @@ use std::collections::VecDeque;
 use super::error::RunError;
 use super::estimate::EstimationStage;
 use super::fleet::Fleet;
+use super::sample_truth::SampleErrors;
 use crate::field::contour::Contour;
 use crate::geometry::{DVec2, nearest_edge, perimeter};
 use crate::metrics::{RunningStats, delta};
@@ -37,6 +38,10 @@ pub struct MetricRow {
     pub samples_in_windows: usize,
     /// Whether every active robot's window was full.
     pub windows_full: bool,
+    /// The latest sample period's samples against the truth: mean distance, m.
+    pub sample_offset: Option<f64>,
+    /// … and RMS label error, as arc length, m.
+    pub label_error: Option<f64>,
 }
 
 /// What the last tick looked at: the truth and the boats' errors against it.
@@ -64,6 +69,8 @@ pub struct TickInput<'a> {
     pub total_variation: Option<f64>,
     pub samples_in_windows: usize,
     pub windows_full: bool,
+    /// The latest sample period's samples against the truth.
+    pub samples: Option<SampleErrors>,
 }
 
 /// Running statistics of the whole run, as the summary reports them.
@@ -78,6 +85,8 @@ pub struct RunStats {
     pub forecast_band_coverage: RunningStats,
     pub tracking_error: RunningStats,
     pub distribution_error: RunningStats,
+    pub sample_offset: RunningStats,
+    pub label_error: RunningStats,
 }
 
 /// A forecast waiting for its time, and the estimate it was made from.
@@ -128,7 +137,13 @@ impl MetricsStage {
             total_variation: input.total_variation,
             samples_in_windows: input.samples_in_windows,
             windows_full: input.windows_full,
+            sample_offset: input.samples.map(|e| e.offset_m),
+            label_error: input.samples.map(|e| e.label_error_m),
         };
+        if let Some(e) = input.samples.filter(|_| input.enclosed) {
+            self.stats.sample_offset.push(e.offset_m);
+            self.stats.label_error.push(e.label_error_m);
+        }
         let contour = (estimation.current().is_some() || !self.pending.is_empty())
             .then(|| Contour::new(input.truth.to_vec()));
         if let Some(e) = estimation.current() {

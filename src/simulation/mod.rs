@@ -4,11 +4,11 @@
 //! next time; then the stages that look at the world run there:
 //!
 //! ```text
-//! control → physics → faults → sensing → sampling (+ ring) → estimation → metrics
+//! control → physics → faults → sensing → sampling (+ ring) → sample truth → estimation → metrics
 //! ```
 //!
-//! Each stage is a type of its own (`faults`, `sensing`, `sampling`, `control`,
-//! `physics`, `estimate`, `measure`) that mutates only its own state and what is
+//! Each stage is a type of its own (`faults`, `sensing`, `sampling`,
+//! `sample_truth`, `control`, `physics`, `estimate`, `measure`) that mutates only its own state and what is
 //! passed to it. Estimation and metrics run at the recording rate ("ticks"); see
 //! [`clock`]. Observers ([`Observer`]) watch events, ticks and steps; the
 //! Rerun recording, the per-tick history and the progress bar in `runner` are
@@ -27,6 +27,7 @@ pub mod fleet;
 pub mod health;
 mod measure;
 mod physics;
+mod sample_truth;
 mod sampling;
 mod sensing;
 mod setup;
@@ -52,6 +53,7 @@ use faults::FaultSchedule;
 use fleet::Fleet;
 use health::Health;
 use measure::{MetricsStage, TickInput};
+use sample_truth::SampleTruthStage;
 use sampling::SamplingStage;
 use sensing::SensingStage;
 
@@ -131,6 +133,7 @@ pub struct Simulation {
     faults: FaultSchedule,
     sensing: SensingStage,
     sampling: SamplingStage,
+    sample_truth: SampleTruthStage,
     control: ControlStage,
     estimation: EstimationStage,
     metrics: MetricsStage,
@@ -195,6 +198,7 @@ impl Simulation {
             faults: FaultSchedule::new(s),
             sensing: SensingStage::new(s, max_crossing_gap),
             sampling: SamplingStage::new(s),
+            sample_truth: SampleTruthStage::new(s.sampling.labels, s.sample_period),
             control: ControlStage::new(law, n),
             estimation: EstimationStage::new(s, forecast_ticks, clock.tick_period()),
             metrics: MetricsStage::new(forecast_ticks),
@@ -268,7 +272,7 @@ impl Simulation {
             self.sensing.read(t, &self.fleet, self.field.as_ref(), &self.active, &mut self.events);
         }
         if self.clock.is_sample_step(self.step) {
-            let labelled = self.sampling.step(
+            let mut labelled = self.sampling.step(
                 t,
                 &self.sensing,
                 &self.fleet,
@@ -277,6 +281,7 @@ impl Simulation {
                 &self.active,
                 &mut self.events,
             );
+            self.sample_truth.inspect(t, self.field.as_ref(), &mut labelled);
             self.estimation.ingest(labelled);
             self.control.update_speeds(self.sampling.sampler(), &self.ring);
         }
@@ -324,6 +329,7 @@ impl Simulation {
             total_variation: self.field.total_variation(t),
             samples_in_windows,
             windows_full,
+            samples: self.sample_truth.last(),
         };
         let (first, full) = (self.metrics.first_estimate_at(), self.metrics.full_model_at());
         self.metrics.measure(input, &self.estimation);
@@ -613,6 +619,8 @@ impl Simulation {
             forecast_horizon_s: self.estimation.horizon(),
             active_robots: self.active.iter().filter(|a| **a).count(),
             stopped_early: self.stopped_early,
+            sample_offset_m: stats.sample_offset.summary(),
+            label_error_m: stats.label_error.summary(),
             labelled_share: self.health().labelled_share(),
             warnings: self.all_warnings(),
         }

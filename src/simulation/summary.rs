@@ -56,6 +56,12 @@ pub struct Summary {
     /// (null if never enclosed). Near 1 in a healthy run; the run warns below
     /// `simulation::health::MIN_LABELLED_SHARE`.
     pub labelled_share: Option<f64>,
+    /// Per tick after enclosure, the latest samples' mean distance to the true
+    /// boundary, m (a diagnostic: the fleet cannot see it).
+    pub sample_offset_m: StatsSummary,
+    /// … and the RMS error of their labels s against their true arc-length
+    /// position, as arc length, m (the labels' drifting origin taken out).
+    pub label_error_m: StatsSummary,
     /// The warnings the run printed on stderr: advice about the scenario, and
     /// labelling or estimation that stalled.
     pub warnings: Vec<String>,
@@ -121,6 +127,8 @@ impl Summary {
         out.push_str(&format!("  forecast band    {}\n", f(&self.forecast_band_coverage, 100.0, "%")));
         out.push_str(&format!("  tracking error   {}\n", f(&self.tracking_error_m, 1.0, " m")));
         out.push_str(&format!("  distribution err {}\n", f(&self.distribution_error, 1.0, " m")));
+        out.push_str(&format!("  sample offset    {}\n", f(&self.sample_offset_m, 1.0, " m")));
+        out.push_str(&format!("  label error      {}\n", f(&self.label_error_m, 1.0, " m")));
         if let Some(share) = self.labelled_share {
             out.push_str(&format!(
                 "  labelled         {:.1}% of the samples due after enclosure\n",

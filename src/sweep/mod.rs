@@ -30,7 +30,7 @@ pub struct RunResult {
 }
 
 /// Columns of `results.csv` after the run id, robots, seed and the `--set` keys.
-const SUMMARY_COLUMNS: [&str; 34] = [
+const SUMMARY_COLUMNS: [&str; 40] = [
     "status",
     "error",
     "enclosed_at_s",
@@ -61,6 +61,12 @@ const SUMMARY_COLUMNS: [&str; 34] = [
     "distribution_error_mean",
     "distribution_error_max",
     "distribution_error_final",
+    "sample_offset_m_mean",
+    "sample_offset_m_max",
+    "sample_offset_m_final",
+    "label_error_m_mean",
+    "label_error_m_max",
+    "label_error_m_final",
     "first_estimate_at_s",
     "labelled_share",
     "wall_s",
@@ -184,6 +190,8 @@ pub fn write_results(out: &Path, set_keys: &[String], results: &[RunResult]) -> 
                     &s.forecast_band_coverage,
                     &s.tracking_error_m,
                     &s.distribution_error,
+                    &s.sample_offset_m,
+                    &s.label_error_m,
                 ] {
                     row.extend(stat_cells(st));
                 }
