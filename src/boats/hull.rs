@@ -1,16 +1,17 @@
-//! Hull, thruster and damping parameters, with two presets.
+//! Hull, thruster and damping parameters, with three presets.
 //!
-//! Drag is Fossen-style 3-DOF damping in the body frame, on the velocity
-//! relative to the water: X = −(X_u + X_|u|u |u|) u, likewise for sway (v) and
-//! yaw (r).
+//! The parameters feed the 3-DOF maneuvering model of `maneuvering`: rigid-body mass
+//! and yaw inertia with the centre of gravity `cg_x` ahead of the hull centre, added
+//! mass in surge, sway and yaw (and an optional sway–yaw coupling), linear and
+//! quadratic damping per axis, and optional cross-flow drag. All act on the velocity
+//! relative to the water.
 //!
-//! **Added mass.** Rapier gives a body one isotropic translational mass, so the
-//! body gets m + X_u̇ (the surge added mass) and yaw inertia I_z + N_ṙ. The extra
-//! sway added mass (Y_v̇ − X_u̇) is not modelled; for a boat that mostly moves
-//! forward, with strong sway damping, this is a small error.
+//! `otter` is Fossen's Otter USV with the published parameters; `heron` and `tank`
+//! are estimates (see each preset for what is measured and what is assumed).
 
 use serde::Serialize;
 
+use super::maneuvering::{ManeuveringModel, damping_force};
 use crate::error::{InputError, InputResult, check_positive, check_range};
 use crate::scenario::BoatConfig;
 
@@ -22,10 +23,14 @@ pub struct BoatParams {
     /// Hull length and width, m.
     pub length: f64,
     pub width: f64,
-    /// Yaw inertia of the dry hull, kg m².
+    /// Yaw inertia about the centre of gravity, kg m².
     pub yaw_inertia: f64,
-    /// Added mass X_u̇, Y_v̇ (kg) and N_ṙ (kg m²).
+    /// Centre of gravity ahead of the hull centre (the body origin), m.
+    pub cg_x: f64,
+    /// Added mass X_u̇, Y_v̇ (kg) and N_ṙ (kg m²), as positive magnitudes.
     pub added_mass: [f64; 3],
+    /// Sway–yaw added mass Y_ṙ = N_v̇, kg m (positive magnitude, like `added_mass`).
+    pub added_mass_sway_yaw: f64,
     /// Thrusters sit at (−thruster_x, ±thruster_y) in the body frame, m.
     pub thruster_x: f64,
     pub thruster_y: f64,
@@ -38,6 +43,9 @@ pub struct BoatParams {
     pub damping_linear: [f64; 3],
     /// Quadratic damping in surge, sway, yaw.
     pub damping_quadratic: [f64; 3],
+    /// Cross-flow drag coefficient ½ ρ T C_D (draft T, 2-D drag coefficient C_D),
+    /// kg/m², applied along `length` by strip theory; 0 turns it off.
+    pub cross_flow_drag: f64,
     /// Bang-bang turn rate, rad/s.
     pub turn_rate: f64,
     /// Largest heading change inside the region after a crossing, rad.
@@ -53,7 +61,9 @@ impl BoatParams {
     /// range, damping and time constant are the published Heron simulation figures
     /// quoted in the project's requirements (issue 5); the yaw inertia is that of a
     /// uniform 1.35 × 1.0 m plate, and the added masses (5 %, 20 % of the mass and
-    /// 10 % of the inertia) are typical small-catamaran fractions.
+    /// 10 % of the inertia) are typical small-catamaran fractions. Assumed: the centre
+    /// of gravity at the hull centre (x_g = 0), no sway–yaw added mass, and no
+    /// cross-flow drag (the quadratic sway and yaw damping stand in for it).
     pub fn heron() -> Self {
         let mass = 28.0;
         let yaw_inertia = mass * (1.35f64.powi(2) + 1.0f64.powi(2)) / 12.0;
@@ -63,7 +73,9 @@ impl BoatParams {
             length: 1.35,
             width: 1.0,
             yaw_inertia,
+            cg_x: 0.0,
             added_mass: [0.05 * mass, 0.2 * mass, 0.1 * yaw_inertia],
+            added_mass_sway_yaw: 0.0,
             thruster_x: 0.53,
             thruster_y: 0.378,
             thrust_forward: 33.6,
@@ -71,6 +83,7 @@ impl BoatParams {
             thruster_tau: 0.05,
             damping_linear: [16.45, 15.80, 6.0],
             damping_quadratic: [2.94, 2.76, 5.0],
+            cross_flow_drag: 0.0,
             turn_rate: 0.35,
             max_turn: 2.5,
             speed_gain: 60.0,
@@ -79,7 +92,9 @@ impl BoatParams {
     }
 
     /// A small tank-scale boat like the mCoSTe ASVs (paper Fig. 7): about 30 cm
-    /// long, two stern propellers, top speed about 0.3 m/s.
+    /// long, two stern propellers, top speed about 0.3 m/s. Estimates throughout; the
+    /// same added-mass fractions and assumptions as `heron` (x_g = 0, no sway–yaw
+    /// added mass, no cross-flow drag).
     pub fn tank() -> Self {
         let mass = 1.2;
         let yaw_inertia = mass * (0.30f64.powi(2) + 0.12f64.powi(2)) / 12.0;
@@ -89,7 +104,9 @@ impl BoatParams {
             length: 0.30,
             width: 0.12,
             yaw_inertia,
+            cg_x: 0.0,
             added_mass: [0.05 * mass, 0.2 * mass, 0.1 * yaw_inertia],
+            added_mass_sway_yaw: 0.0,
             thruster_x: 0.13,
             thruster_y: 0.045,
             thrust_forward: 0.25,
@@ -97,10 +114,77 @@ impl BoatParams {
             thruster_tau: 0.1,
             damping_linear: [1.2, 4.0, 0.02],
             damping_quadratic: [1.0, 3.0, 0.01],
+            cross_flow_drag: 0.0,
             turn_rate: 1.2,
             max_turn: 2.5,
             speed_gain: 3.0,
             yaw_gain: 0.05,
+        }
+    }
+
+    /// Fossen's Otter USV (Maritime Robotics, 2.0 m, 55 kg), with the parameters of
+    /// his model `src/python_vehicle_simulator/vehicles/otter.py` in
+    /// github.com/cybergalactic/PythonVehicleSimulator, commit c717e073d7a8 (2025-05-13),
+    /// reduced to surge, sway and yaw. Names in backticks are that file's.
+    ///
+    /// - Mass: the 55 kg hull (`m`) and the 25 kg payload (`mp`) together; centre of
+    ///   gravity at x = 0.2 m for the hull and 0.05 m for the payload (`rg`, `rp`),
+    ///   combined by mass.
+    /// - Yaw inertia as otter.py builds `Ig[2,2]`: the hull's radius of gyration
+    ///   `R66` = 0.25 L, plus the parallel-axis terms of the hull (at the combined centre
+    ///   of gravity) and of the payload (at its own x).
+    /// - Added mass (`Xudot`, `Yvdot`, `Nrdot`): 0.1 and 1.5 times the hull mass, 1.7
+    ///   times the yaw inertia; no sway–yaw added mass.
+    /// - Damping: X_u from the 24.4 kgf bollard pull at the 6 kn top speed (`Umax`);
+    ///   Y_v = M₂₂ / `T_sway` and N_r = M₃₃ / `T_yaw`, both time constants 1 s; the
+    ///   quadratic yaw damping is 10 N_r; no quadratic surge or sway damping.
+    /// - Cross-flow drag (`crossFlowDrag`): ½ ρ T C_D with ρ = 1026 kg/m³, the draft
+    ///   T = ∇ / (2 `Cb_pont` `B_pont` L) of the displaced volume ∇ = 80 kg / 1025 kg/m³,
+    ///   and Hoerner's 2-D coefficient (`Hoerner`) at `B_pont` / 2T = 0.64, between its
+    ///   table points (0.5585, 1.0836) and (0.6464, 0.9986).
+    /// - Thrusters at y = ±0.395 m (`y_pont`), each up to half the 24.4 kgf forward and
+    ///   13.6 kgf reverse bollard pull (`n_max`, `n_min`), with g = 9.81 m/s²; time
+    ///   constant 0.1 s (`T_n`, which otter.py puts on the propeller speed; here it is on
+    ///   the thrust).
+    /// - Length 2.0 m and beam 1.08 m (`L`, `B`).
+    ///
+    /// Not from otter.py: `thruster_x` (the stern, for drawing only) and the tracker's
+    /// turn rate and gains, chosen for this project's controller.
+    pub fn otter() -> Self {
+        let g = 9.81;
+        let (hull, payload) = (55.0f64, 25.0f64);
+        let mass = hull + payload;
+        let length = 2.0f64;
+        let cg_x = (hull * 0.2 + payload * 0.05) / mass;
+        let yaw_inertia = hull * (0.25 * length).powi(2) + hull * cg_x * cg_x + payload * 0.05f64.powi(2);
+        let added_mass = [0.1 * hull, 1.5 * hull, 1.7 * yaw_inertia];
+        let sway_mass = mass + added_mass[1];
+        let yaw_mass = yaw_inertia + mass * cg_x * cg_x + added_mass[2];
+        let top_speed = 6.0 * 0.5144;
+        let draft = (mass / 1025.0) / (2.0 * 0.4 * 0.25 * length);
+        let (b0, c0, b1, c1) = (0.5585, 1.0836, 0.6464, 0.9986);
+        let drag_coefficient = c0 + (0.25 / (2.0 * draft) - b0) / (b1 - b0) * (c1 - c0);
+        Self {
+            preset: "otter".into(),
+            mass,
+            length,
+            width: 1.08,
+            yaw_inertia,
+            cg_x,
+            added_mass,
+            added_mass_sway_yaw: 0.0,
+            thruster_x: 0.5 * length,
+            thruster_y: 0.395,
+            thrust_forward: 0.5 * 24.4 * g,
+            thrust_reverse: 0.5 * 13.6 * g,
+            thruster_tau: 0.1,
+            damping_linear: [24.4 * g / top_speed, sway_mass / 1.0, yaw_mass / 1.0],
+            damping_quadratic: [0.0, 0.0, 10.0 * yaw_mass],
+            cross_flow_drag: 0.5 * 1026.0 * draft * drag_coefficient,
+            turn_rate: 0.3,
+            max_turn: 2.5,
+            speed_gain: 170.0,
+            yaw_gain: 130.0,
         }
     }
 
@@ -110,10 +194,11 @@ impl BoatParams {
         let mut p = match cfg.preset.as_deref() {
             Some("heron") | None => Self::heron(),
             Some("tank") => Self::tank(),
+            Some("otter") => Self::otter(),
             Some(other) => {
                 return Err(InputError::arg(
                     "preset",
-                    format!("unknown boat preset `{other}`; allowed: \"heron\", \"tank\""),
+                    format!("unknown boat preset `{other}`; allowed: \"heron\", \"tank\", \"otter\""),
                 ));
             }
         };
@@ -125,7 +210,9 @@ impl BoatParams {
             length,
             width,
             yaw_inertia,
+            cg_x,
             added_mass,
+            added_mass_sway_yaw,
             thruster_x,
             thruster_y,
             thrust_forward,
@@ -133,6 +220,7 @@ impl BoatParams {
             thruster_tau,
             damping_linear,
             damping_quadratic,
+            cross_flow_drag,
             turn_rate,
             max_turn,
             speed_gain,
@@ -147,9 +235,12 @@ impl BoatParams {
         check_positive("length", self.length)?;
         check_positive("width", self.width)?;
         check_positive("yaw_inertia", self.yaw_inertia)?;
+        check_range("cg_x", self.cg_x, -0.5 * self.length, 0.5 * self.length)
+            .map_err(|e| InputError { message: format!("{} (within the hull length)", e.message), ..e })?;
         for (i, a) in self.added_mass.iter().enumerate() {
             check_range(&format!("added_mass[{i}]"), *a, 0.0, 1e6)?;
         }
+        check_range("added_mass_sway_yaw", self.added_mass_sway_yaw, -1e6, 1e6)?;
         check_positive("thruster_x", self.thruster_x)?;
         check_positive("thruster_y", self.thruster_y)?;
         check_positive("thrust_forward", self.thrust_forward)?;
@@ -159,6 +250,7 @@ impl BoatParams {
             check_range(&format!("damping_linear[{i}]"), self.damping_linear[i], 0.0, 1e6)?;
             check_range(&format!("damping_quadratic[{i}]"), self.damping_quadratic[i], 0.0, 1e6)?;
         }
+        check_range("cross_flow_drag", self.cross_flow_drag, 0.0, 1e6)?;
         if self.damping_linear[0] + self.damping_quadratic[0] <= 0.0 {
             return Err(InputError::arg(
                 "damping_linear",
@@ -169,16 +261,17 @@ impl BoatParams {
         check_range("max_turn", self.max_turn, 0.05, std::f64::consts::PI)?;
         check_positive("speed_gain", self.speed_gain)?;
         check_positive("yaw_gain", self.yaw_gain)?;
-        Ok(())
+        ManeuveringModel::new(self).map(|_| ())
     }
 
-    /// Mass Rapier integrates with (dry mass + surge added mass).
+    /// Mass of Rapier's body: the rigid-body mass, which contacts act with.
     pub fn rigid_mass(&self) -> f64 {
-        self.mass + self.added_mass[0]
+        self.mass
     }
 
+    /// Yaw inertia of Rapier's body, about the hull centre: I_g + m x_g².
     pub fn rigid_yaw_inertia(&self) -> f64 {
-        self.yaw_inertia + self.added_mass[2]
+        self.yaw_inertia + self.mass * self.cg_x * self.cg_x
     }
 
     /// Steady surge speed with both thrusters at full forward thrust in still water:
@@ -190,10 +283,10 @@ impl BoatParams {
         if a <= 0.0 { -c / b } else { (-b + (b * b - 4.0 * a * c).sqrt()) / (2.0 * a) }
     }
 
-    /// Damping force/moment (surge, sway, yaw) for body-frame relative velocities.
+    /// Damping force/moment (surge, sway, yaw) for body-frame relative velocities,
+    /// cross-flow drag included.
     pub fn damping(&self, u: f64, v: f64, r: f64) -> [f64; 3] {
-        let d = |i: usize, x: f64| -(self.damping_linear[i] + self.damping_quadratic[i] * x.abs()) * x;
-        [d(0, u), d(1, v), d(2, r)]
+        damping_force(self, u, v, r)
     }
 }
 
@@ -208,6 +301,31 @@ mod tests {
         let [x, _, _] = p.damping(u, 0.0, 0.0);
         assert!((x + 2.0 * p.thrust_forward).abs() < 1e-9);
         assert!((2.0..3.0).contains(&u), "{u}");
+    }
+
+    #[test]
+    fn otter_matches_the_reference_models_numbers() {
+        // otter.py (c717e07): M[0,0], M[1,1], M[5,5], D diagonal, draft T, bollard thrust.
+        let p = BoatParams::otter();
+        assert!((p.cg_x - 0.153125).abs() < 1e-12);
+        assert!((p.mass + p.added_mass[0] - 85.5).abs() < 1e-12);
+        assert!((p.damping_linear[0] - 77.554432).abs() < 1e-6);
+        assert!((p.damping_linear[1] - 162.5).abs() < 1e-12);
+        assert!((p.damping_linear[2] - 42.65145).abs() < 1e-5);
+        assert!((p.thrust_forward - 119.682).abs() < 1e-9);
+        assert!((p.thrust_reverse - 66.708).abs() < 1e-9);
+        // ½ · 1026 · 0.195122 · 1.004184.
+        assert!((p.cross_flow_drag - 100.516416).abs() < 1e-5, "{}", p.cross_flow_drag);
+        // Top speed is the 6 kn the surge damping was set from.
+        assert!((p.top_speed() - 6.0 * 0.5144).abs() < 1e-9);
+        p.validate().unwrap();
+    }
+
+    #[test]
+    fn a_centre_of_gravity_off_the_hull_is_rejected() {
+        let cfg = BoatConfig { preset: Some("otter".into()), cg_x: Some(1.5), ..Default::default() };
+        let e = BoatParams::from_config(&cfg).unwrap_err().to_string();
+        assert!(e.contains("cg_x") && e.contains("within the hull length"), "{e}");
     }
 
     #[test]

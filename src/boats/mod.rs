@@ -1,12 +1,14 @@
 //! Boats and what they sense.
 //!
-//! `hull` holds the physical parameters and presets, `physics` the Rapier world
-//! with thrusters, drag and currents, `kinematic` the paper's idealised robots
+//! `hull` holds the physical parameters and presets, `maneuvering` the 3-DOF
+//! equations of motion they feed, `physics` the Rapier world with thrusters and
+//! currents that those equations drive, `kinematic` the paper's idealised robots
 //! that slide along the true boundary, and `sensing` what a boat reports:
 //! inside/outside, a noisy position fix and its heading.
 
 pub mod hull;
 pub mod kinematic;
+pub mod maneuvering;
 pub mod physics;
 pub mod sensing;
 

@@ -7,6 +7,7 @@ use crate::boats::physics::BoatWorld;
 use crate::boats::{BoatState, Thrust};
 use crate::control::mixer::{MotionEstimate, mix};
 use crate::control::tracker::{BangBangTracker, TrackerState};
+use crate::error::InputResult;
 use crate::geometry::DVec2;
 
 pub enum Fleet {
@@ -15,13 +16,13 @@ pub enum Fleet {
 }
 
 impl Fleet {
-    pub fn physics(params: BoatParams, poses: &[(DVec2, f64)], dt: f64) -> Self {
+    pub fn physics(params: BoatParams, poses: &[(DVec2, f64)], dt: f64) -> InputResult<Self> {
         let tracker = BangBangTracker::new(params.turn_rate, params.max_turn);
-        Fleet::Physics {
-            world: BoatWorld::new(params, poses, dt),
+        Ok(Fleet::Physics {
+            world: BoatWorld::new(params, poses, dt)?,
             tracker,
             states: vec![TrackerState::default(); poses.len()],
-        }
+        })
     }
 
     pub fn kinematic(starts: &[DVec2], boundary: &[DVec2]) -> Self {

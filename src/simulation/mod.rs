@@ -164,7 +164,9 @@ impl Simulation {
             _ => Some(BoatParams::from_config(&s.boat).map_err(|e| e.within("boat").with_file(&s.source))?),
         };
         let fleet = match (s.fleet.mode, hull) {
-            (Mode::Physics, Some(params)) => Fleet::physics(params, &poses, s.dt),
+            (Mode::Physics, Some(params)) => {
+                Fleet::physics(params, &poses, s.dt).map_err(|e| e.within("boat").with_file(&s.source))?
+            }
             _ => Fleet::kinematic(&poses.iter().map(|p| p.0).collect::<Vec<_>>(), &boundary),
         };
         let speed = s.fleet.speed;
