@@ -38,6 +38,7 @@ pub mod error;
 pub mod estimation;
 pub mod field;
 pub mod geometry;
+pub mod maneuver;
 pub mod metrics;
 pub mod recording;
 pub mod runner;

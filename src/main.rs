@@ -99,6 +99,20 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run an open-loop maneuver (speed step, turning circle, zig-zag) from rest in calm
+    /// water and print its figures.
+    Maneuver {
+        file: PathBuf,
+        /// Write the figures as JSON.
+        #[arg(long)]
+        summary: Option<PathBuf>,
+        /// Write t,x,y,psi,u,v,r at 10 Hz as CSV (psi in rad, u and v in m/s, r in rad/s).
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Write a recording of the track and of u, v and r.
+        #[arg(long)]
+        rrd: Option<PathBuf>,
+    },
     /// Combine sweep shard directories into one.
     Merge {
         dirs: Vec<PathBuf>,
@@ -216,6 +230,24 @@ fn dispatch(cmd: Command) -> Result<(), String> {
         Command::Merge { dirs, out } => {
             let n = boundary_fleet::sweep::merge(&dirs, &out)?;
             println!("{n} runs merged into {}", out.join("results.csv").display());
+            Ok(())
+        }
+        Command::Maneuver { file, summary, csv, rrd } => {
+            use boundary_fleet::maneuver::{self, Maneuver};
+            let m = Maneuver::load(&file).map_err(|e| e.to_string())?;
+            let out = maneuver::run(&m)?;
+            print!("{}", out.summary.to_text());
+            let write = |p: &Path, text: String| std::fs::write(p, text).map_err(|e| format!("{}: {e}", p.display()));
+            if let Some(p) = csv {
+                write(&p, maneuver::csv(&out.rows))?;
+            }
+            if let Some(p) = summary {
+                write(&p, serde_json::to_string_pretty(&out.summary).map_err(|e| e.to_string())? + "\n")?;
+            }
+            if let Some(p) = rrd {
+                maneuver::record::write(&p, &m.name, &m.boat, &out.rows)?;
+                println!("  recording        {}", p.display());
+            }
             Ok(())
         }
         Command::Inspect { rrd } => {

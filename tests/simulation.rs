@@ -85,18 +85,19 @@ fn paper_analytic_summary_is_unchanged() {
 fn paper_analytic_boats_summary_is_unchanged() {
     let out = runner::run(&with_paper_model("paper-analytic-boats"), &RunOptions::default()).unwrap();
     assert_eq!(out.summary.duration_s, 900.0);
+    // Re-pinned for issue 13: the boats now follow the full 3-DOF maneuvering model.
     assert_pinned(
         &out.summary,
         &Pinned {
-            enclosed_at_s: 104.0,
-            samples: 2503,
-            ring_messages: 11629,
-            ring_bytes: 54844219,
-            delta: [0.11999366220042897, 0.23640936501111878, 0.06630099279761337],
-            forecast_delta: [0.2760516594246447, 0.6061440263524356, 0.1962465891896782],
-            baseline_delta: [0.1490912565362493, 0.2596427795042602, 0.13111828357863425],
-            tracking_error_m: [0.15600963386357727, 1.231278665571762, 0.13704730626827635],
-            distribution_error: [2.415174323545996, 28.858915684960703, 3.7329917217171533],
+            enclosed_at_s: 93.0,
+            samples: 2542,
+            ring_messages: 11761,
+            ring_bytes: 55601650,
+            delta: [0.12159546701154299, 0.21722899584606298, 0.0984223013332868],
+            forecast_delta: [0.2822543843255431, 0.5457306696369421, 0.2517434626574574],
+            baseline_delta: [0.1422055727566982, 0.2816495080042006, 0.13203046412745234],
+            tracking_error_m: [0.1209325761325279, 0.28346388010145457, 0.03987126068611922],
+            distribution_error: [2.0230190368325616, 11.787718136316903, 3.9673957365259866],
         },
     );
 }

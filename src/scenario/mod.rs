@@ -108,18 +108,7 @@ impl Scenario {
     /// Range checks on every numeric field. The hull a `[boat]` section resolves
     /// to is checked where it is built, by `boats::hull::BoatParams::from_config`.
     pub fn validate(&self) -> InputResult<()> {
-        if self.name.trim().is_empty()
-            || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
-        {
-            return Err(InputError::new(
-                None,
-                Some("name"),
-                format!(
-                    "must be non-empty and use only letters, digits, '-', '_' or '.' (got {:?})",
-                    self.name
-                ),
-            ));
-        }
+        check_name(&self.name)?;
         check_range("duration", self.duration, 1e-3, 1e7)?;
         check_range("dt", self.dt, 1e-4, 1.0)?;
         check_range("sample_period", self.sample_period, self.dt, 600.0)
@@ -133,6 +122,18 @@ impl Scenario {
     }
 }
 
+/// A run's name, which names its files: letters, digits, '-', '_' or '.'.
+pub(crate) fn check_name(name: &str) -> InputResult<()> {
+    if name.trim().is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)) {
+        return Err(InputError::new(
+            None,
+            Some("name"),
+            format!("must be non-empty and use only letters, digits, '-', '_' or '.' (got {name:?})"),
+        ));
+    }
+    Ok(())
+}
+
 fn check_finite2(field: &str, v: &[f64; 2]) -> InputResult<()> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(())
@@ -141,11 +142,16 @@ fn check_finite2(field: &str, v: &[f64; 2]) -> InputResult<()> {
     }
 }
 
-/// Turn a toml/serde error into one line naming the dotted key where it happened.
 fn toml_error(path: &Path, text: &str, err: &toml::de::Error) -> InputError {
+    toml_error_in(path, text, err, "scenario")
+}
+
+/// Turn a toml/serde error into one line naming the dotted key where it happened;
+/// `what` names the kind of file when no key can be found.
+pub(crate) fn toml_error_in(path: &Path, text: &str, err: &toml::de::Error, what: &str) -> InputError {
     let message = err.message().to_string();
     let Some(span) = err.span() else {
-        return InputError::new(Some(path), None, format!("not a valid scenario: {message}"));
+        return InputError::new(Some(path), None, format!("not a valid {what}: {message}"));
     };
     let line_no = text[..span.start.min(text.len())].matches('\n').count() + 1;
     let field = key_at(text, span.start);
