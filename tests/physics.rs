@@ -62,6 +62,19 @@ fn heron_reaches_a_circle_and_circulates_counter_clockwise() {
 }
 
 #[test]
+fn otter_reaches_the_circle_and_tracks_it_as_closely() {
+    // The Otter preset's tracker turn rate and gains (not from otter.py) on the same test.
+    let s = common::scenario_from(&circle_scenario("").replace("preset = \"heron\"", "preset = \"otter\""));
+    assert_eq!(s.boat.preset.as_deref(), Some("otter"));
+    let out = common::run_with_history(&s);
+    let reached = out.history.iter().find(|r| r.tracking_error[0] < 0.5).expect("reaches the boundary").t;
+    assert!(reached < 60.0, "reached at {reached}");
+    let mean = mean_tracking(&out.history, 0.0);
+    assert!(mean < 1.0, "mean tracking error {mean:.3} m");
+    assert!(out.summary.enclosed_at_s.is_some());
+}
+
+#[test]
 fn tracking_survives_gps_outage_stuck_thruster_and_strong_current() {
     let top = boundary_fleet::boats::hull::BoatParams::heron().top_speed();
     let faults = format!(
