@@ -4,7 +4,9 @@
 
 runs the three shipped Otter maneuvers (maneuvers/otter-*.toml: the same thrust, the
 same zig-zag switching rule, the same 30 s means) on two models, prints their figures
-as JSON and writes the turning track of the first to assets/otter-turning-reference.csv:
+as JSON (results.json beside this file is that output, for commit c717e07) and writes
+the turning track of the first to assets/otter-turning-reference.csv (10 Hz, in
+boundary-fleet's frame):
 
 - "fossen": Fossen's otter.py (github.com/cybergalactic/PythonVehicleSimulator; the
   figures in the repository are from commit c717e073d7a839dcb5956cf20c595132f1fa249a),
