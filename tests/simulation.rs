@@ -85,7 +85,7 @@ fn paper_analytic_summary_is_unchanged() {
 fn paper_analytic_boats_summary_is_unchanged() {
     let out = runner::run(&with_paper_model("paper-analytic-boats"), &RunOptions::default()).unwrap();
     assert_eq!(out.summary.duration_s, 900.0);
-    // Re-pinned for issue 13: the boats now follow the full 3-DOF maneuvering model.
+    // Re-pinned for issue 13: the boats follow the full 3-DOF maneuvering model.
     assert_pinned(
         &out.summary,
         &Pinned {
