@@ -47,7 +47,8 @@ fn main() -> Result<(), String> {
         ("same boat, isotropic mass, x_g = 0 (no Munk moment)", &isotropic, RGBColor(230, 150, 20), 2),
     ];
     let all = series.iter().flat_map(|s| s.1.iter());
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let (mut x0, mut x1, mut y0, mut y1) =
+        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for &(x, y) in all {
         (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
     }
@@ -59,7 +60,10 @@ fn main() -> Result<(), String> {
     let area = SVGBackend::new(&out, (720, 760)).into_drawing_area();
     area.fill(&WHITE).map_err(|e| err(&e))?;
     let mut chart = ChartBuilder::on(&area)
-        .caption("Otter turning circle: full port, half starboard thrust, 120 s from rest", ("sans-serif", 18))
+        .caption(
+            "Otter turning circle: full port, half starboard thrust, 120 s from rest",
+            ("sans-serif", 18),
+        )
         .margin(14)
         .x_label_area_size(44)
         .y_label_area_size(54)

@@ -237,7 +237,8 @@ fn dispatch(cmd: Command) -> Result<(), String> {
             let m = Maneuver::load(&file).map_err(|e| e.to_string())?;
             let out = maneuver::run(&m)?;
             print!("{}", out.summary.to_text());
-            let write = |p: &Path, text: String| std::fs::write(p, text).map_err(|e| format!("{}: {e}", p.display()));
+            let write =
+                |p: &Path, text: String| std::fs::write(p, text).map_err(|e| format!("{}: {e}", p.display()));
             if let Some(p) = csv {
                 write(&p, maneuver::csv(&out.rows))?;
             }

@@ -53,7 +53,14 @@ fn zigzag_writes_summary_csv_and_recording() {
     let (json, csv, rrd) = (dir.join("s.json"), dir.join("t.csv"), dir.join("z.rrd"));
     let out = maneuver(
         &shipped("otter-zigzag-20-20"),
-        &["--summary".as_ref(), json.as_ref(), "--csv".as_ref(), csv.as_ref(), "--rrd".as_ref(), rrd.as_ref()],
+        &[
+            "--summary".as_ref(),
+            json.as_ref(),
+            "--csv".as_ref(),
+            csv.as_ref(),
+            "--rrd".as_ref(),
+            rrd.as_ref(),
+        ],
     );
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -102,7 +109,8 @@ fn speed_step_and_turning_summaries_have_no_zigzag_fields() {
         let json = dir.join(format!("{name}.json"));
         let out = maneuver(&shipped(name), &["--summary".as_ref(), json.as_ref()]);
         assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
-        let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
         assert!(summary.get("zigzag_period_s").is_none(), "{summary}");
         assert!(summary["t90_s"].as_f64().unwrap() > summary["t63_s"].as_f64().unwrap());
         // A speed step goes straight: no radius (null); a turn has one.
@@ -128,7 +136,8 @@ fn thrust_outside_the_boat_range() {
 
 #[test]
 fn bad_boat_override() {
-    let (ok, err, path) = run_text("boat", &GOOD.replace("preset = \"otter\"", "preset = \"otter\"\ncg_x = 4.0"));
+    let (ok, err, path) =
+        run_text("boat", &GOOD.replace("preset = \"otter\"", "preset = \"otter\"\ncg_x = 4.0"));
     assert!(!ok);
     assert_one_clear_line(&err, &path, "boat.cg_x");
     let (ok, err, path) = run_text("preset", &GOOD.replace("\"otter\"", "\"dinghy\""));

@@ -145,11 +145,8 @@ mod tests {
         let (m, xg, x, y) = (80.0, 0.153125, 5.5, 82.5);
         // Surge: −m (x_g r + v) r − Y v r; sway: m u r + X u r;
         // yaw: m (x_g r + v) u − m u v + Y v u − X u v = m x_g r u + (Y − X) u v.
-        let want = [
-            -m * (xg * r + v) * r - y * v * r,
-            m * u * r + x * u * r,
-            m * xg * r * u + (y - x) * u * v,
-        ];
+        let want =
+            [-m * (xg * r + v) * r - y * v * r, m * u * r + x * u * r, m * xg * r * u + (y - x) * u * v];
         // Written out: surge 5.234375 + 6.1875, sway 40 + 2.75, yaw 6.125 − 46.2.
         let by_hand = [11.421875, 42.75, -40.075];
         for i in 0..3 {
@@ -160,11 +157,8 @@ mod tests {
 
     #[test]
     fn coriolis_does_no_work_and_is_skew_symmetric() {
-        let model = ManeuveringModel::new(&BoatParams {
-            added_mass_sway_yaw: 3.0,
-            ..BoatParams::otter()
-        })
-        .unwrap();
+        let model =
+            ManeuveringModel::new(&BoatParams { added_mass_sway_yaw: 3.0, ..BoatParams::otter() }).unwrap();
         for &(u, v, r) in &[(1.0, 0.2, -0.4), (-0.5, 1.5, 0.9), (3.0, -0.1, 0.05)] {
             let nu = Vector3::new(u, v, r);
             for c in [model.coriolis_rigid(nu), model.coriolis_added(nu)] {

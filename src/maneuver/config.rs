@@ -109,7 +109,10 @@ impl Maneuver {
         if (per_row - per_row.round()).abs() > 1e-9 * per_row {
             return Err(InputError::arg(
                 "dt",
-                format!("must divide the CSV's {CSV_PERIOD} s row period, e.g. 0.01 or 0.005 (got {})", self.dt),
+                format!(
+                    "must divide the CSV's {CSV_PERIOD} s row period, e.g. 0.01 or 0.005 (got {})",
+                    self.dt
+                ),
             ));
         }
         self.validate_maneuver().map_err(|e| e.within("maneuver"))
@@ -128,7 +131,9 @@ impl Maneuver {
             Ok(())
         };
         match &self.kind {
-            ManeuverKind::SpeedStep { thrust: t } | ManeuverKind::Turning { thrust: t } => thrust("thrust", t),
+            ManeuverKind::SpeedStep { thrust: t } | ManeuverKind::Turning { thrust: t } => {
+                thrust("thrust", t)
+            }
             ManeuverKind::Zigzag { approach, approach_time, turn, angle } => {
                 thrust("approach", approach)?;
                 thrust("turn", turn)?;

@@ -46,30 +46,45 @@ pub fn write(path: &Path, name: &str, boat: &BoatParams, rows: &[Row]) -> Result
     rec.set_log_time_enabled(false);
     rec.set_log_tick_enabled(false);
     let log = |entity: &str, what: &dyn rerun::AsComponents| rec.log(entity, what).map_err(|e| err(&e));
-    let log_static = |entity: &str, what: &dyn rerun::AsComponents| rec.log_static(entity, what).map_err(|e| err(&e));
+    let log_static =
+        |entity: &str, what: &dyn rerun::AsComponents| rec.log_static(entity, what).map_err(|e| err(&e));
     // Rerun's 2D views are y-down; the simulation is y-up (as in scenario recordings).
     log_static("world", &rerun::Transform3D::from_scale((1.0, -1.0, 1.0)))?;
     let track: Vec<[f32; 2]> = rows.iter().map(|r| [r.x as f32, r.y as f32]).collect();
     log_static(
         "world/track",
-        &LineStrips2D::new([track]).with_colors([Color::from_rgb(150, 150, 150)]).with_radii([Radius::new_ui_points(1.0)]),
+        &LineStrips2D::new([track])
+            .with_colors([Color::from_rgb(150, 150, 150)])
+            .with_radii([Radius::new_ui_points(1.0)]),
     )?;
     for (path, name, (r, g, b)) in [
         ("plots/u", "u (m/s)", (30, 110, 230)),
         ("plots/v", "v (m/s)", (230, 150, 20)),
         ("plots/r", "r (deg/s)", (150, 60, 200)),
     ] {
-        log_static(path, &rerun::SeriesLines::new().with_colors([Color::from_rgb(r, g, b)]).with_names([name]))?;
+        log_static(
+            path,
+            &rerun::SeriesLines::new().with_colors([Color::from_rgb(r, g, b)]).with_names([name]),
+        )?;
     }
     let (hl, hw) = (0.5 * boat.length, 0.5 * boat.width);
     for row in rows {
         rec.set_duration_secs(TIMELINE, row.t);
         let (s, c) = row.psi.sin_cos();
         let body = |x: f64, y: f64| [(row.x + c * x - s * y) as f32, (row.y + s * x + c * y) as f32];
-        let hull = vec![body(-hl, -hw), body(0.6 * hl, -hw), body(hl, 0.0), body(0.6 * hl, hw), body(-hl, hw), body(-hl, -hw)];
+        let hull = vec![
+            body(-hl, -hw),
+            body(0.6 * hl, -hw),
+            body(hl, 0.0),
+            body(0.6 * hl, hw),
+            body(-hl, hw),
+            body(-hl, -hw),
+        ];
         log(
             "world/boat",
-            &LineStrips2D::new([hull]).with_colors([Color::from_rgb(31, 119, 180)]).with_radii([Radius::new_ui_points(1.5)]),
+            &LineStrips2D::new([hull])
+                .with_colors([Color::from_rgb(31, 119, 180)])
+                .with_radii([Radius::new_ui_points(1.5)]),
         )?;
         log("plots/u", &Scalars::single(row.u))?;
         log("plots/v", &Scalars::single(row.v))?;

@@ -63,7 +63,8 @@ pub fn run(m: &Maneuver) -> Result<ManeuverRun, String> {
     let mut psi = state.heading;
     for k in 0..=steps {
         // Row times as multiples of 0.1 s, so that they print as such.
-        let t = if k % per_row == 0 { (k / per_row) as f64 * super::config::CSV_PERIOD } else { k as f64 * m.dt };
+        let t =
+            if k % per_row == 0 { (k / per_row) as f64 * super::config::CSV_PERIOD } else { k as f64 * m.dt };
         let now = row(t, &state, psi);
         if k % per_row == 0 {
             rows.push(now);

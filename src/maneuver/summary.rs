@@ -40,9 +40,16 @@ pub struct ManeuverSummary {
 
 impl ManeuverSummary {
     /// From the motion at every step (t = 0 included), over a run of `duration` s.
-    pub fn new(name: &str, kind: &str, motion: &[Motion], duration: f64, zigzag: Option<ZigzagFigures>) -> Self {
+    pub fn new(
+        name: &str,
+        kind: &str,
+        motion: &[Motion],
+        duration: f64,
+        zigzag: Option<ZigzagFigures>,
+    ) -> Self {
         let steady: Vec<&Motion> = motion.iter().filter(|m| m.t >= duration - STEADY_WINDOW - 1e-9).collect();
-        let mean = |f: &dyn Fn(&Motion) -> f64| steady.iter().map(|m| f(m)).sum::<f64>() / steady.len() as f64;
+        let mean =
+            |f: &dyn Fn(&Motion) -> f64| steady.iter().map(|m| f(m)).sum::<f64>() / steady.len() as f64;
         let u = mean(&|m| m.u);
         let speed = mean(&|m| m.u.hypot(m.v));
         let r = mean(&|m| m.r);
@@ -67,7 +74,10 @@ impl ManeuverSummary {
     pub fn to_text(&self) -> String {
         let opt = |x: Option<f64>, unit: &str| x.map_or("-".to_string(), |v| format!("{v:.3} {unit}"));
         let mut s = format!("{} ({}):\n", self.name, self.kind);
-        s += &format!("  steady surge     {:.4} m/s   speed {:.4} m/s\n", self.steady_surge_mps, self.steady_speed_mps);
+        s += &format!(
+            "  steady surge     {:.4} m/s   speed {:.4} m/s\n",
+            self.steady_surge_mps, self.steady_speed_mps
+        );
         s += &format!(
             "  steady yaw rate  {:.3} deg/s   drift angle {:.3} deg\n",
             self.steady_yaw_rate_deg_s, self.drift_angle_deg
@@ -94,7 +104,11 @@ mod tests {
         let motion: Vec<Motion> = (0..=600)
             .map(|k| {
                 let t = k as f64 * 0.1;
-                if t < 1.0 { Motion { t, u: 0.0, v: 0.0, r: 0.0 } } else { Motion { t, u: 2.0, v: 0.2, r: -0.1 } }
+                if t < 1.0 {
+                    Motion { t, u: 0.0, v: 0.0, r: 0.0 }
+                } else {
+                    Motion { t, u: 2.0, v: 0.2, r: -0.1 }
+                }
             })
             .collect();
         let s = ManeuverSummary::new("c", "turning", &motion, 60.0, None);
@@ -111,7 +125,8 @@ mod tests {
 
     #[test]
     fn straight_run_has_no_radius() {
-        let motion: Vec<Motion> = (0..=400).map(|k| Motion { t: k as f64 * 0.1, u: 1.0, v: 0.0, r: 0.0 }).collect();
+        let motion: Vec<Motion> =
+            (0..=400).map(|k| Motion { t: k as f64 * 0.1, u: 1.0, v: 0.0, r: 0.0 }).collect();
         let s = ManeuverSummary::new("s", "speed-step", &motion, 40.0, None);
         assert_eq!(s.turning_radius_m, None);
         assert_eq!(serde_json::to_value(&s).unwrap()["turning_radius_m"], serde_json::Value::Null);

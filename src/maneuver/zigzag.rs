@@ -81,7 +81,11 @@ impl Zigzag {
     /// The figures from the heading at every step, `(t, psi)` with psi unwrapped.
     pub fn figures(&self, headings: &[(f64, f64)]) -> ZigzagFigures {
         let Some((t_start, psi0)) = self.start else {
-            return ZigzagFigures { time_to_angle_s: None, zigzag_overshoots_deg: vec![], zigzag_period_s: None };
+            return ZigzagFigures {
+                time_to_angle_s: None,
+                zigzag_overshoots_deg: vec![],
+                zigzag_period_s: None,
+            };
         };
         let overshoots = self
             .switches
@@ -100,7 +104,8 @@ impl Zigzag {
         ZigzagFigures {
             time_to_angle_s: self.switches.first().map(|s| s.0 - t_start),
             zigzag_overshoots_deg: overshoots,
-            zigzag_period_s: (!periods.is_empty()).then(|| periods.iter().sum::<f64>() / periods.len() as f64),
+            zigzag_period_s: (!periods.is_empty())
+                .then(|| periods.iter().sum::<f64>() / periods.len() as f64),
         }
     }
 
@@ -121,7 +126,13 @@ mod tests {
         // period 8 s, going to starboard first from t = 1 s.
         let tri = |t: f64| {
             let x = ((t - 1.0) / 8.0).rem_euclid(1.0);
-            let deg = if x < 0.25 { -120.0 * x } else if x < 0.75 { -30.0 + 120.0 * (x - 0.25) } else { 30.0 - 120.0 * (x - 0.75) };
+            let deg = if x < 0.25 {
+                -120.0 * x
+            } else if x < 0.75 {
+                -30.0 + 120.0 * (x - 0.25)
+            } else {
+                30.0 - 120.0 * (x - 0.75)
+            };
             0.3 + deg.to_radians()
         };
         let mut headings = Vec::new();
