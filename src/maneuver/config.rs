@@ -2,7 +2,7 @@
 //!
 //! ```toml
 //! name = "otter-turning"
-//! duration = 120.0          # s, at least 30 (the steady figures are the last 30 s)
+//! duration = 120.0          # s, 30 to 3600 (the steady figures are the last 30 s)
 //! dt = 0.01                 # optional; must divide the CSV's 0.1 s
 //! [boat]                    # as in scenarios: a preset, then any override
 //! preset = "otter"
@@ -27,6 +27,8 @@ use crate::scenario::{BoatConfig, check_name, toml_error_in};
 pub const CSV_PERIOD: f64 = 0.1;
 /// The steady figures are means over this last stretch of the run, s.
 pub const STEADY_WINDOW: f64 = 30.0;
+/// Most physics steps in one maneuver.
+pub const MAX_STEPS: usize = 2_000_000;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -103,7 +105,7 @@ impl Maneuver {
 
     fn validate(&self) -> InputResult<()> {
         check_name(&self.name)?;
-        check_range("duration", self.duration, STEADY_WINDOW, 1e5)?;
+        check_range("duration", self.duration, STEADY_WINDOW, 3600.0)?;
         check_range("dt", self.dt, 1e-4, CSV_PERIOD)?;
         let per_row = CSV_PERIOD / self.dt;
         if (per_row - per_row.round()).abs() > 1e-9 * per_row {
@@ -112,6 +114,18 @@ impl Maneuver {
                 format!(
                     "must divide the CSV's {CSV_PERIOD} s row period, e.g. 0.01 or 0.005 (got {})",
                     self.dt
+                ),
+            ));
+        }
+        // Every step's motion is kept for the figures.
+        if self.steps() > MAX_STEPS {
+            return Err(InputError::arg(
+                "dt",
+                format!(
+                    "{} s at dt = {} s is {} steps; at most {MAX_STEPS} (raise dt or shorten the run)",
+                    self.duration,
+                    self.dt,
+                    self.steps()
                 ),
             ));
         }
@@ -225,6 +239,15 @@ thrust = [119.68, 59.84]
     fn a_step_that_does_not_divide_the_csv_period_is_rejected() {
         let e = error(&TURNING.replace("duration = 60.0", "duration = 60.0\ndt = 0.03"));
         assert!(e.starts_with("m.toml: dt: must divide the CSV's 0.1 s"), "{e}");
+    }
+
+    #[test]
+    fn too_many_steps_are_refused() {
+        let e = error(&TURNING.replace("duration = 60.0", "duration = 3000.0\ndt = 0.001"));
+        assert_eq!(
+            e,
+            "m.toml: dt: 3000 s at dt = 0.001 s is 3000000 steps; at most 2000000 (raise dt or shorten the run)"
+        );
     }
 
     #[test]
