@@ -1,6 +1,7 @@
-"""An independent 3-DOF Otter, a cross-check of the reduction: the textbook equations written from the published
-parameters (Fossen 2021, ch. 6-7; numbers as in otter.py at c717e07), with
-boundary-fleet's actuator (first-order lag on thrust, T = 0.1 s).
+"""An independent 3-DOF Otter, a cross-check of the reduction in fossen_reduced.py:
+the textbook equations written out from the published parameters (Fossen 2021,
+ch. 6-7; the numbers as in otter.py at c717e07), with boundary-fleet's actuator
+(first-order lag on the thrust, T = 0.1 s).
 
 M nu_dot + C_RB(nu) nu + C_A(nu) nu + D(nu) nu = tau, in Fossen's frame.
 """
