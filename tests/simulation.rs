@@ -81,9 +81,10 @@ fn paper_analytic_summary_is_unchanged() {
 }
 
 /// The same for the physics scenario (Rapier boats, GPS noise, bow sensor).
-/// Re-pinned for issue 12, which changed what the boats do and sample: the search
-/// spiral (enclosed at 49.7 s, was 104 s), samples at the dye sensor's crossings and
-/// the relative GPS bias (δ 9.87 / 17.9 %, was 12.0 / 23.6 %).
+/// Re-pinned for issues 12 and 13, which changed what the boats do and sample: the
+/// search spiral (enclosed at 48.0 s, was 104 s), samples at the dye sensor's
+/// crossings, the relative GPS bias, and the full 3-DOF boat model (δ 9.63 /
+/// 16.7 %, was 12.0 / 23.6 %).
 #[test]
 fn paper_analytic_boats_summary_is_unchanged() {
     let out = runner::run(&with_paper_model("paper-analytic-boats"), &RunOptions::default()).unwrap();
@@ -91,15 +92,15 @@ fn paper_analytic_boats_summary_is_unchanged() {
     assert_pinned(
         &out.summary,
         &Pinned {
-            enclosed_at_s: 49.675000000000004,
-            samples: 2651,
-            ring_messages: 12184,
-            ring_bytes: 58558921,
-            delta: [0.09871264403389356, 0.1787453517608701, 0.1787453517608701],
-            forecast_delta: [0.23907908524540575, 0.46397014114342916, 0.21135139475866285],
-            baseline_delta: [0.11757147400168601, 0.18969587384236603, 0.14383467999945898],
-            tracking_error_m: [0.12166769524846406, 0.2699179729276876, 0.12182308060154767],
-            distribution_error: [1.6403614509731421, 6.52633014024735, 1.1676154301045685],
+            enclosed_at_s: 47.975,
+            samples: 2668,
+            ring_messages: 12215,
+            ring_bytes: 58697027,
+            delta: [0.09633240634446981, 0.166776641114618, 0.1320274577275811],
+            forecast_delta: [0.23636360492456446, 0.4574973355348428, 0.21133015308320116],
+            baseline_delta: [0.11930091974216553, 0.2113476054712114, 0.1581932056064478],
+            tracking_error_m: [0.11886969124459464, 0.27313961515146423, 0.09799315077284966],
+            distribution_error: [1.5181159381068436, 9.40952700787483, 1.323037178922083],
         },
     );
 }
