@@ -39,7 +39,7 @@ fn the_learned_motion_never_does_much_worse_than_persistence() {
     for name in ["advected-dye", "paper-analytic-boats", "fault-dropout"] {
         let out = runner::run(&common::scenario(name), &RunOptions::default()).unwrap().summary;
         let (f, p) = (mean(&out.forecast_delta), mean(&out.persistence_delta));
-        // Measured: 1.00, 1.01 and 0.73 of persistence.
+        // Measured: 1.00, 1.00 and 0.73 of persistence.
         assert!(f < 1.02 * p, "{name}: forecast {f}, persistence {p}");
     }
 }

@@ -77,7 +77,7 @@ fn boats_acquire_a_small_dye_patch_quickly_and_enclose_it() {
 
 #[test]
 fn shipped_physics_scenarios_keep_their_accuracy() {
-    // Measured: recorded-dye 2.82 % against the baseline's 15.8 %; advected-dye 5.60 %.
+    // Measured: recorded-dye 2.87 % against the baseline's 16.3 %; advected-dye 5.82 %.
     let rec = runner::run(&common::scenario("recorded-dye"), &RunOptions::default()).unwrap().summary;
     assert!(mean(&rec.delta) < 0.5 * mean(&rec.baseline_delta), "{:?} vs {:?}", rec.delta, rec.baseline_delta);
     assert!(mean(&rec.delta) < 0.035, "{:?}", rec.delta);
@@ -119,7 +119,7 @@ fn with_every_source_switched_off_physics_boats_match_kinematic_robots() {
     kinematic.sampling.mode = SamplingMode::Clock;
     let p = runner::run(&physics, &RunOptions::default()).unwrap().summary;
     let k = runner::run(&kinematic, &RunOptions::default()).unwrap().summary;
-    // Measured: 4.30 % against the kinematic robots' 4.63 % (the shipped boats: 9.87 %).
+    // Measured: 4.23 % against the kinematic robots' 4.12 % (the shipped boats: 9.63 %).
     // What is left is the method's on this boundary: its 200-s window against its motion.
     assert!(mean(&p.delta) < 1.1 * mean(&k.delta), "physics {:?}, kinematic {:?}", p.delta, k.delta);
 }
