@@ -37,7 +37,7 @@ fn crossing_samples_lie_on_the_edge_where_clocked_fixes_do_not() {
     eprintln!("mean sample offset: clock {clock:.3} m, crossings {crossings:.3} m");
     // The hull zig-zags about the edge with its sensor 1.5 m ahead; the crossings are
     // where the sensor toggled, within one physics step of travel (5 cm) and the
-    // compass heading's lag. Measured: 0.171 m and 0.042 m.
+    // compass heading's lag. Measured: 0.167 m and 0.041 m.
     assert!(crossings < 0.3 * clock, "crossings {crossings} m, clock {clock} m");
     assert!(crossings < 0.06, "crossings {crossings} m");
 }
