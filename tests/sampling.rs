@@ -55,10 +55,9 @@ fn the_relative_gps_bias_improves_a_biased_fleet() {
 }
 
 fn half_size_recorded_dye() -> Scenario {
-    let mut s = common::scenario("recorded-dye");
     let text = std::fs::read_to_string(common::repo().join("scenarios/recorded-dye.toml")).unwrap();
     assert!(text.contains("scale = 30.0"), "the shipped scale is 30");
-    s = common::scenario_from(&text.replace("scale = 30.0", "scale = 15.0"));
+    let mut s = common::scenario_from(&text.replace("scale = 30.0", "scale = 15.0"));
     s.duration = 130.0;
     s
 }

@@ -11,7 +11,7 @@
 
 use serde::Serialize;
 
-use super::maneuvering::{ManeuveringModel, damping_force};
+use nalgebra::Matrix3;
 use crate::error::{InputError, InputResult, check_positive, check_range};
 use crate::scenario::BoatConfig;
 
@@ -261,7 +261,18 @@ impl BoatParams {
         check_range("max_turn", self.max_turn, 0.05, std::f64::consts::PI)?;
         check_positive("speed_gain", self.speed_gain)?;
         check_positive("yaw_gain", self.yaw_gain)?;
-        ManeuveringModel::new(self).map(|_| ())
+        // Cholesky succeeds exactly when the (symmetric) mass matrix is positive definite.
+        if self.mass_matrix().cholesky().is_none() {
+            return Err(InputError::arg(
+                "added_mass_sway_yaw",
+                format!(
+                    "the mass matrix M = M_RB + M_A must be positive definite; with cg_x = {} and \
+                     added_mass_sway_yaw = {} it is not (reduce them, or raise the sway mass or yaw inertia)",
+                    self.cg_x, self.added_mass_sway_yaw
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// Mass of Rapier's body: the rigid-body mass, which contacts act with.
@@ -283,11 +294,42 @@ impl BoatParams {
         if a <= 0.0 { -c / b } else { (-b + (b * b - 4.0 * a * c).sqrt()) / (2.0 * a) }
     }
 
-    /// Damping force/moment (surge, sway, yaw) for body-frame relative velocities,
-    /// cross-flow drag included.
+    /// −D(ν) ν: the damping force and moment (surge, sway, yaw) at the body-frame
+    /// velocity ν relative to the water, cross-flow drag included.
     pub fn damping(&self, u: f64, v: f64, r: f64) -> [f64; 3] {
-        damping_force(self, u, v, r)
+        let d = |i: usize, x: f64| -(self.damping_linear[i] + self.damping_quadratic[i] * x.abs()) * x;
+        let (y_cf, n_cf) = cross_flow_drag(self.cross_flow_drag, self.length, v, r);
+        [d(0, u), d(1, v) + y_cf, d(2, r) + n_cf]
     }
+
+    /// M = M_RB + M_A (symmetric), about the hull centre (see `maneuvering`).
+    pub fn mass_matrix(&self) -> Matrix3<f64> {
+        let [x, y, n] = self.added_mass;
+        let mxg = self.mass * self.cg_x;
+        let iz = self.yaw_inertia + self.mass * self.cg_x * self.cg_x;
+        let yr = self.added_mass_sway_yaw;
+        Matrix3::new(self.mass + x, 0.0, 0.0, 0.0, self.mass + y, mxg + yr, 0.0, mxg + yr, iz + n)
+    }
+}
+
+/// Cross-flow drag stations: 21 stations L/20 apart, each weighted L/20, as in the
+/// reference model (Fossen's strip-theory sum over −L/2 ..= L/2).
+const CROSS_FLOW_INTERVALS: usize = 20;
+
+/// Cross-flow drag (sway force, yaw moment) by strip theory: each station at x along
+/// the hull sees the transverse flow v + x r and is dragged by −k |v + x r| (v + x r) dx,
+/// where k = ½ ρ T C_D (draft T, 2-D drag coefficient C_D). k = 0 turns it off.
+pub fn cross_flow_drag(k: f64, length: f64, v: f64, r: f64) -> (f64, f64) {
+    if k == 0.0 {
+        return (0.0, 0.0);
+    }
+    let dx = length / CROSS_FLOW_INTERVALS as f64;
+    (0..=CROSS_FLOW_INTERVALS).fold((0.0, 0.0), |(y, n), i| {
+        let x = -0.5 * length + i as f64 * dx;
+        let w = v + x * r;
+        let f = -k * w.abs() * w * dx;
+        (y + f, n + x * f)
+    })
 }
 
 #[cfg(test)]

@@ -33,11 +33,10 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::hull::BoatParams;
-use crate::error::{InputError, InputResult};
+#[cfg(test)]
+use super::hull::cross_flow_drag;
+use crate::error::InputResult;
 
-/// Cross-flow drag stations: 21 stations L/20 apart, each weighted L/20, as in the
-/// reference model (Fossen's strip-theory sum over −L/2 ..= L/2).
-const CROSS_FLOW_INTERVALS: usize = 20;
 
 #[derive(Debug, Clone)]
 pub struct ManeuveringModel {
@@ -47,20 +46,12 @@ pub struct ManeuveringModel {
 }
 
 impl ManeuveringModel {
-    /// The model of a hull; its mass matrix must be symmetric positive definite.
+    /// The model of a hull, once the hull is sound (its mass matrix symmetric
+    /// positive definite among the checks of [`BoatParams::validate`]).
     pub fn new(params: &BoatParams) -> InputResult<Self> {
-        let mass = mass_matrix(params);
-        // Cholesky succeeds exactly when the (symmetric) matrix is positive definite.
-        let Some(chol) = mass.cholesky() else {
-            return Err(InputError::arg(
-                "added_mass_sway_yaw",
-                format!(
-                    "the mass matrix M = M_RB + M_A must be positive definite; with cg_x = {} and \
-                     added_mass_sway_yaw = {} it is not (reduce them, or raise the sway mass or yaw inertia)",
-                    params.cg_x, params.added_mass_sway_yaw
-                ),
-            ));
-        };
+        params.validate()?;
+        let mass = params.mass_matrix();
+        let chol = mass.cholesky().expect("validate checked that M is positive definite");
         Ok(Self { params: params.clone(), mass, mass_inv: chol.inverse() })
     }
 
@@ -92,41 +83,9 @@ impl ManeuveringModel {
 
     /// ν̇ = M⁻¹ (τ − C(ν) ν − D(ν) ν) for the relative velocity ν and the thrust τ.
     pub fn acceleration(&self, nu: Vector3<f64>, tau: Vector3<f64>) -> Vector3<f64> {
-        let damping = Vector3::from(damping_force(&self.params, nu.x, nu.y, nu.z));
+        let damping = Vector3::from(self.params.damping(nu.x, nu.y, nu.z));
         self.mass_inv * (tau - self.coriolis_matrix(nu) * nu + damping)
     }
-}
-
-/// M = M_RB + M_A (symmetric).
-pub fn mass_matrix(p: &BoatParams) -> Matrix3<f64> {
-    let [x, y, n] = p.added_mass;
-    let mxg = p.mass * p.cg_x;
-    let iz = p.yaw_inertia + p.mass * p.cg_x * p.cg_x;
-    let yr = p.added_mass_sway_yaw;
-    Matrix3::new(p.mass + x, 0.0, 0.0, 0.0, p.mass + y, mxg + yr, 0.0, mxg + yr, iz + n)
-}
-
-/// −D(ν) ν: the damping force and moment (surge, sway, yaw) at relative velocity ν.
-pub fn damping_force(p: &BoatParams, u: f64, v: f64, r: f64) -> [f64; 3] {
-    let d = |i: usize, x: f64| -(p.damping_linear[i] + p.damping_quadratic[i] * x.abs()) * x;
-    let (y_cf, n_cf) = cross_flow_drag(p.cross_flow_drag, p.length, v, r);
-    [d(0, u), d(1, v) + y_cf, d(2, r) + n_cf]
-}
-
-/// Cross-flow drag (sway force, yaw moment) by strip theory: each station at x along
-/// the hull sees the transverse flow v + x r and is dragged by −k |v + x r| (v + x r) dx,
-/// where k = ½ ρ T C_D (draft T, 2-D drag coefficient C_D). k = 0 turns it off.
-pub fn cross_flow_drag(k: f64, length: f64, v: f64, r: f64) -> (f64, f64) {
-    if k == 0.0 {
-        return (0.0, 0.0);
-    }
-    let dx = length / CROSS_FLOW_INTERVALS as f64;
-    (0..=CROSS_FLOW_INTERVALS).fold((0.0, 0.0), |(y, n), i| {
-        let x = -0.5 * length + i as f64 * dx;
-        let w = v + x * r;
-        let f = -k * w.abs() * w * dx;
-        (y + f, n + x * f)
-    })
 }
 
 #[cfg(test)]
@@ -176,7 +135,7 @@ mod tests {
         let nu_dot = model.acceleration(nu, Vector3::zeros());
         let power = nu.dot(&(model.mass_matrix() * nu_dot));
         let p = BoatParams::otter();
-        let damping = Vector3::from(damping_force(&p, nu.x, nu.y, nu.z));
+        let damping = Vector3::from(p.damping(nu.x, nu.y, nu.z));
         assert!((power - nu.dot(&damping)).abs() < 1e-9, "{power} vs {}", nu.dot(&damping));
         assert!(power < 0.0);
     }
