@@ -179,19 +179,7 @@ fn dispatch(cmd: Command) -> Result<(), String> {
             }
             Ok(())
         }
-        Command::Check { scenarios } => {
-            if scenarios.is_empty() {
-                return Err("check: name at least one scenario file".into());
-            }
-            for path in scenarios {
-                let s = Scenario::load(&path).map_err(|e| e.to_string())?;
-                // Building the run also checks what only the boundary and the hull can tell.
-                Simulation::new(&s).map_err(|e| e.to_string())?;
-                println!("{}: ok", path.display());
-                print!("{}", resolved(&s));
-            }
-            Ok(())
-        }
+        Command::Check { scenarios } => check(&scenarios),
         Command::Fit { samples, fourier, poly, at, points, out } => {
             fit(&samples, fourier, poly, at, points, out.as_deref())
         }
@@ -232,25 +220,7 @@ fn dispatch(cmd: Command) -> Result<(), String> {
             println!("{n} runs merged into {}", out.join("results.csv").display());
             Ok(())
         }
-        Command::Maneuver { file, summary, csv, rrd } => {
-            use boundary_fleet::maneuver::{self, Maneuver};
-            let m = Maneuver::load(&file).map_err(|e| e.to_string())?;
-            let out = maneuver::run(&m)?;
-            print!("{}", out.summary.to_text());
-            let write =
-                |p: &Path, text: String| std::fs::write(p, text).map_err(|e| format!("{}: {e}", p.display()));
-            if let Some(p) = csv {
-                write(&p, maneuver::csv(&out.rows))?;
-            }
-            if let Some(p) = summary {
-                write(&p, serde_json::to_string_pretty(&out.summary).map_err(|e| e.to_string())? + "\n")?;
-            }
-            if let Some(p) = rrd {
-                maneuver::record::write(&p, &m.name, &m.boat, &out.rows)?;
-                println!("  recording        {}", p.display());
-            }
-            Ok(())
-        }
+        Command::Maneuver { file, summary, csv, rrd } => maneuver(&file, summary, csv, rrd),
         Command::Inspect { rrd } => {
             let c = read_rrd(&rrd)?;
             println!("{}: {} messages, {} chunks", rrd.display(), c.messages, c.chunks);
@@ -260,6 +230,46 @@ fn dispatch(cmd: Command) -> Result<(), String> {
             Ok(())
         }
     }
+}
+
+/// `check`: every file parses, validates and builds a run.
+fn check(scenarios: &[PathBuf]) -> Result<(), String> {
+    if scenarios.is_empty() {
+        return Err("check: name at least one scenario file".into());
+    }
+    for path in scenarios {
+        let s = Scenario::load(path).map_err(|e| e.to_string())?;
+        // Building the run also checks what only the boundary and the hull can tell.
+        Simulation::new(&s).map_err(|e| e.to_string())?;
+        println!("{}: ok", path.display());
+        print!("{}", resolved(&s));
+    }
+    Ok(())
+}
+
+/// `maneuver`: an open-loop maneuver, its summary, and the files asked for.
+fn maneuver(
+    file: &Path,
+    summary: Option<PathBuf>,
+    csv: Option<PathBuf>,
+    rrd: Option<PathBuf>,
+) -> Result<(), String> {
+    use boundary_fleet::maneuver::{self, Maneuver};
+    let m = Maneuver::load(file).map_err(|e| e.to_string())?;
+    let out = maneuver::run(&m)?;
+    print!("{}", out.summary.to_text());
+    let write = |p: &Path, text: String| std::fs::write(p, text).map_err(|e| format!("{}: {e}", p.display()));
+    if let Some(p) = csv {
+        write(&p, maneuver::csv(&out.rows))?;
+    }
+    if let Some(p) = summary {
+        write(&p, serde_json::to_string_pretty(&out.summary).map_err(|e| e.to_string())? + "\n")?;
+    }
+    if let Some(p) = rrd {
+        maneuver::record::write(&p, &m.name, &m.boat, &out.rows)?;
+        println!("  recording        {}", p.display());
+    }
+    Ok(())
 }
 
 /// The scenario with every default filled in, as TOML.

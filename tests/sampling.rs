@@ -78,7 +78,12 @@ fn boats_acquire_a_small_dye_patch_quickly_and_enclose_it() {
 fn shipped_physics_scenarios_keep_their_accuracy() {
     // Measured: recorded-dye 2.87 % against the baseline's 16.3 %; advected-dye 5.82 %.
     let rec = runner::run(&common::scenario("recorded-dye"), &RunOptions::default()).unwrap().summary;
-    assert!(mean(&rec.delta) < 0.5 * mean(&rec.baseline_delta), "{:?} vs {:?}", rec.delta, rec.baseline_delta);
+    assert!(
+        mean(&rec.delta) < 0.5 * mean(&rec.baseline_delta),
+        "{:?} vs {:?}",
+        rec.delta,
+        rec.baseline_delta
+    );
     assert!(mean(&rec.delta) < 0.035, "{:?}", rec.delta);
     let adv = runner::run(&common::scenario("advected-dye"), &RunOptions::default()).unwrap().summary;
     assert!(mean(&adv.delta) < 0.06, "{:?}", adv.delta);

@@ -11,9 +11,9 @@
 
 use serde::Serialize;
 
-use nalgebra::Matrix3;
 use crate::error::{InputError, InputResult, check_positive, check_range};
 use crate::scenario::BoatConfig;
+use nalgebra::Matrix3;
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BoatParams {

@@ -37,7 +37,6 @@ use super::hull::BoatParams;
 use super::hull::cross_flow_drag;
 use crate::error::InputResult;
 
-
 #[derive(Debug, Clone)]
 pub struct ManeuveringModel {
     params: BoatParams,

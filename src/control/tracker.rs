@@ -54,7 +54,9 @@ impl TrackerState {
     fn search_turns(&self, inside: bool) -> Option<f64> {
         match self.heading_at_crossing {
             None => Some(self.turned / TAU),
-            Some(_) if !inside && self.turned > LOST_AFTER_TURN => Some((self.turned - LOST_AFTER_TURN) / TAU),
+            Some(_) if !inside && self.turned > LOST_AFTER_TURN => {
+                Some((self.turned - LOST_AFTER_TURN) / TAU)
+            }
             Some(_) => None,
         }
     }

@@ -140,7 +140,11 @@ mod tests {
         let mean = (biases[0] + biases[1] + biases[2]) / 3.0;
         for (i, b) in biases.iter().enumerate() {
             let want = *b - mean;
-            assert!((rb.corrections()[i] - want).length() < 1e-3, "{i}: {:?} vs {want:?}", rb.corrections()[i]);
+            assert!(
+                (rb.corrections()[i] - want).length() < 1e-3,
+                "{i}: {:?} vs {want:?}",
+                rb.corrections()[i]
+            );
         }
         let sum = rb.corrections().iter().fold(DVec2::ZERO, |a, &b| a + b);
         assert!(sum.length() < 1e-12);
