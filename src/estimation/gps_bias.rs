@@ -82,7 +82,7 @@ fn normal_offset<'a>(fit: &CurveFit, samples: impl IntoIterator<Item = &'a Sampl
         let q = fit.point(s.t, s.s);
         let tangent = fit.point(s.t, s.s + DS) - fit.point(s.t, s.s - DS);
         let len = tangent.length();
-        if !(len > 0.0) {
+        if len.is_nan() || len <= 0.0 {
             continue;
         }
         let n = DVec2::new(tangent.y, -tangent.x) / len;
