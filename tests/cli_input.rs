@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::assert_one_clear_line;
+
 use std::process::Command;
 
 fn bin() -> Command {
@@ -16,16 +18,6 @@ fn check_text(tag: &str, text: &str) -> (bool, String, std::path::PathBuf) {
     std::fs::write(&path, text).unwrap();
     let out = bin().arg("check").arg(&path).output().unwrap();
     (out.status.success(), String::from_utf8_lossy(&out.stderr).to_string(), path)
-}
-
-fn assert_one_clear_line(stderr: &str, file: &std::path::Path, field: &str) {
-    let lines: Vec<&str> = stderr.lines().collect();
-    assert_eq!(lines.len(), 1, "expected one line, got: {stderr}");
-    let line = lines[0];
-    assert!(line.starts_with("error: "), "{line}");
-    assert!(line.contains(&file.display().to_string()), "names the file: {line}");
-    assert!(line.contains(field), "names the field `{field}`: {line}");
-    assert!(!line.contains("panicked"), "{line}");
 }
 
 const GOOD: &str = r#"

@@ -53,3 +53,14 @@ pub fn three_robots_on_the_paper_boundary(ds_dt: f64) -> Vec<boundary_fleet::est
         })
         .collect()
 }
+
+/// A command's stderr is one line: `error: `, naming the file and the field, never a panic.
+pub fn assert_one_clear_line(stderr: &str, file: &Path, field: &str) {
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "expected one line, got: {stderr}");
+    let line = lines[0];
+    assert!(line.starts_with("error: "), "{line}");
+    assert!(line.contains(&file.display().to_string()), "names the file: {line}");
+    assert!(line.contains(field), "names the field `{field}`: {line}");
+    assert!(!line.contains("panicked"), "{line}");
+}
