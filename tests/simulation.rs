@@ -84,7 +84,8 @@ fn paper_analytic_summary_is_unchanged() {
 /// Re-pinned for issues 12 and 13, which changed what the boats do and sample: the
 /// search spiral (enclosed at 48.0 s, was 104 s), samples at the dye sensor's
 /// crossings, the relative GPS bias, and the full 3-DOF boat model (δ 9.63 /
-/// 16.7 %, was 12.0 / 23.6 %).
+/// 16.7 %, was 12.0 / 23.6 %). The bias offsets use the curve's analytic normal
+/// (`CurveFit::normal_residuals`); with a finite difference, δ differed by 2e-8 relative.
 #[test]
 fn paper_analytic_boats_summary_is_unchanged() {
     let out = runner::run(&with_paper_model("paper-analytic-boats"), &RunOptions::default()).unwrap();
@@ -96,9 +97,9 @@ fn paper_analytic_boats_summary_is_unchanged() {
             samples: 2668,
             ring_messages: 12215,
             ring_bytes: 58697027,
-            delta: [0.09633240634446981, 0.166776641114618, 0.1320274577275811],
-            forecast_delta: [0.23636360492456446, 0.4574973355348428, 0.21133015308320116],
-            baseline_delta: [0.11930091974216553, 0.2113476054712114, 0.1581932056064478],
+            delta: [0.09633240830329177, 0.16677664060059622, 0.13202745272063318],
+            forecast_delta: [0.23636360788890662, 0.45749733485900684, 0.2113301469195591],
+            baseline_delta: [0.119300920156054, 0.2113476063271827, 0.15819320316915528],
             tracking_error_m: [0.11886969124459464, 0.27313961515146423, 0.09799315077284966],
             distribution_error: [1.5181159381068436, 9.40952700787483, 1.323037178922083],
         },

@@ -129,17 +129,28 @@ impl CurveFit {
     /// (in the labels s) do not move the boundary, so they are left out.
     pub fn normal_scatter<'a>(&self, samples: impl IntoIterator<Item = &'a Sample>) -> f64 {
         let (mut sum, mut n) = (0.0, 0usize);
-        let mut g = vec![0.0; self.basis.fourier_len()];
-        let mut b = vec![[0.0; 2]; self.basis.fourier_len()];
-        for smp in samples {
-            self.coefficients_into(smp.t, &mut b);
-            let (point, tangent) = point_and_tangent(&self.basis, &b, smp.s, &mut g);
-            let normal = DVec2::new(tangent.y, -tangent.x).normalize_or_zero();
-            sum += (smp.p - point).dot(normal).powi(2);
+        for (_, across) in self.normal_residuals(samples) {
+            sum += across.powi(2);
             n += 1;
         }
         let dof = n.saturating_sub(self.basis.dim()).max(1);
         (sum / dof as f64).sqrt()
+    }
+
+    /// Per sample, the curve's unit normal at (t, s) (zero where the curve has no
+    /// tangent) and the residual p − γ̂(t, s) along it.
+    pub fn normal_residuals<'a>(&self, samples: impl IntoIterator<Item = &'a Sample>) -> Vec<(DVec2, f64)> {
+        let mut g = vec![0.0; self.basis.fourier_len()];
+        let mut b = vec![[0.0; 2]; self.basis.fourier_len()];
+        samples
+            .into_iter()
+            .map(|smp| {
+                self.coefficients_into(smp.t, &mut b);
+                let (point, tangent) = point_and_tangent(&self.basis, &b, smp.s, &mut g);
+                let normal = DVec2::new(tangent.y, -tangent.x).normalize_or_zero();
+                (normal, (smp.p - point).dot(normal))
+            })
+            .collect()
     }
 
     /// K points with their predictive σ.

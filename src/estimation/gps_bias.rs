@@ -76,17 +76,11 @@ impl RelativeBias {
 
 /// argmin_b Σ (n_j·(p_j − γ̂(t_j, s_j) − b))², or `None` if the normals do not span the plane.
 fn normal_offset<'a>(fit: &CurveFit, samples: impl IntoIterator<Item = &'a Sample>) -> Option<DVec2> {
-    const DS: f64 = 1e-4;
     let (mut a, mut c, mut count) = ([0.0f64; 3], DVec2::ZERO, 0usize);
-    for s in samples {
-        let q = fit.point(s.t, s.s);
-        let tangent = fit.point(s.t, s.s + DS) - fit.point(s.t, s.s - DS);
-        let len = tangent.length();
-        if len.is_nan() || len <= 0.0 {
+    for (n, along) in fit.normal_residuals(samples) {
+        if n == DVec2::ZERO {
             continue;
         }
-        let n = DVec2::new(tangent.y, -tangent.x) / len;
-        let along = n.dot(s.p - q);
         a[0] += n.x * n.x;
         a[1] += n.x * n.y;
         a[2] += n.y * n.y;
