@@ -47,7 +47,7 @@ impl Sensor {
 
     /// Where the dye sensor sits: `bow_offset` ahead of the hull centre.
     pub fn sensor_point(&self, truth: &BoatState) -> DVec2 {
-        truth.position + DVec2::new(truth.heading.cos(), truth.heading.sin()) * self.cfg.bow_offset
+        bow_point(truth.position, truth.heading, self.cfg.bow_offset)
     }
 
     pub fn read(&mut self, truth: &BoatState, field: &dyn BoundaryField, t: f64) -> Reading {
@@ -73,6 +73,11 @@ impl Sensor {
             heading: crate::geometry::wrap_angle(truth.heading + heading_noise),
         }
     }
+}
+
+/// The point `offset` ahead of `position` along `heading`: where a bow sensor sits.
+pub fn bow_point(position: DVec2, heading: f64, offset: f64) -> DVec2 {
+    position + DVec2::new(heading.cos(), heading.sin()) * offset
 }
 
 fn gauss(rng: &mut StdRng) -> f64 {

@@ -4,7 +4,7 @@
 
 use super::event::Event;
 use super::fleet::Fleet;
-use crate::boats::sensing::{Reading, Sensor};
+use crate::boats::sensing::{Reading, Sensor, bow_point};
 use crate::control::mixer::MotionEstimate;
 use crate::field::BoundaryField;
 use crate::geometry::DVec2;
@@ -119,7 +119,7 @@ impl SensingStage {
     /// Where the boat believes its dye sensor is: its fix, plus the bow offset
     /// along its compass heading.
     fn sensor_fix(&self, r: &Reading) -> Option<DVec2> {
-        r.fix.map(|f| f + DVec2::new(r.heading.cos(), r.heading.sin()) * self.bow_offset)
+        r.fix.map(|f| bow_point(f, r.heading, self.bow_offset))
     }
 
     /// Per boat, when it first saw both sides of the edge.
