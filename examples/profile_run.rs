@@ -1,22 +1,52 @@
-//! Time the stages of a run: with and without recording.
-//! `cargo run --release --example profile_run -- scenarios/paper-analytic.toml 9`
+//! Where a run's time goes: one run without recording and one with, each stage's
+//! wall time side by side. `--` arguments: SCENARIO [ROBOTS] [REPEATS]; with
+//! repeats, each figure is the fastest of them (the least disturbed by other load).
+//! `cargo run --release --example profile_run -- scenarios/paper-analytic.toml 9 3`
 use boundary_fleet::recording::Sinks;
 use boundary_fleet::runner::{self, RunOptions};
 use boundary_fleet::scenario::Scenario;
+use boundary_fleet::simulation::{RunOutput, Stage};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let mut s = Scenario::load(std::path::Path::new(&args[1])).expect("scenario");
+    let Some(path) = args.get(1) else {
+        eprintln!("usage: profile_run SCENARIO [ROBOTS] [REPEATS]");
+        std::process::exit(2);
+    };
+    let mut s = match Scenario::load(std::path::Path::new(path)) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(2);
+        }
+    };
     if let Some(n) = args.get(2) {
-        s.fleet.robots = n.parse().expect("robots");
+        s.fleet.robots = n.parse().expect("ROBOTS is a whole number");
     }
-    let none = runner::run(&s, &RunOptions::default()).expect("run");
-    println!("no recording:   {:.2} s wall, {:.0}x", none.summary.wall_s, none.summary.realtime_factor);
+    let repeats: usize = args.get(3).map_or(1, |r| r.parse().expect("REPEATS is a whole number"));
     let rrd = std::env::temp_dir().join("profile_run.rrd");
-    let rec = runner::run(
-        &s,
-        &RunOptions { sinks: Sinks { rrd: Some(rrd), ..Default::default() }, ..Default::default() },
-    )
-    .expect("run");
-    println!("with recording: {:.2} s wall, {:.0}x", rec.summary.wall_s, rec.summary.realtime_factor);
+    let fastest = |sinks: Sinks| -> RunOutput {
+        (0..repeats.max(1))
+            .map(|_| runner::run(&s, &RunOptions { sinks: sinks.clone(), ..Default::default() }).expect("run"))
+            .min_by(|a, b| a.summary.wall_s.total_cmp(&b.summary.wall_s))
+            .expect("at least one run")
+    };
+    let plain = fastest(Sinks::default());
+    let recorded = fastest(Sinks { rrd: Some(rrd.clone()), ..Default::default() });
+    println!("{} with {} robots, {:.0} s simulated", s.name, s.robots(), s.duration);
+    println!("{:<14} {:>12} {:>16}", "stage", "no recording", "with recording");
+    for stage in Stage::ALL {
+        let (a, b) = (plain.stage_times.get(stage), recorded.stage_times.get(stage));
+        println!("{:<14} {:>10.3} s {:>14.3} s", stage.name(), a.as_secs_f64(), b.as_secs_f64());
+    }
+    for (label, out) in [("no recording", &plain), ("with recording", &recorded)] {
+        println!(
+            "{label}: {:.3} s wall ({:.3} s in stages), {:.0}x real time",
+            out.summary.wall_s,
+            out.stage_times.total().as_secs_f64(),
+            out.summary.realtime_factor
+        );
+    }
+    let size = std::fs::metadata(&rrd).map_or(0, |m| m.len());
+    println!("recording: {:.1} MB, +{:.0} % wall time", size as f64 / 1e6, 100.0 * (recorded.summary.wall_s / plain.summary.wall_s - 1.0));
 }

@@ -32,6 +32,7 @@ mod sampling;
 mod sensing;
 mod setup;
 pub mod summary;
+pub mod timing;
 
 use std::time::Instant;
 
@@ -62,6 +63,7 @@ pub use estimate::Estimate;
 pub use event::Event;
 pub use measure::{MetricRow, RunStats, TickState};
 pub use summary::Summary;
+pub use timing::{Stage, StageTimes};
 
 /// The result of a run.
 pub struct RunOutput {
@@ -74,6 +76,8 @@ pub struct RunOutput {
     /// Advice about the scenario (e.g. a window too short for its time polynomial),
     /// then the run's own (labelling that stalled, an enclosure with no estimate after).
     pub warnings: Vec<String>,
+    /// Wall time per stage, the observers' closing (the recording's last write) included.
+    pub stage_times: StageTimes,
 }
 
 /// Called by the simulation as it runs. Every method has a default that does nothing.
@@ -147,6 +151,7 @@ pub struct Simulation {
     start_poses: Vec<(DVec2, f64)>,
     observers: Vec<Box<dyn Observer>>,
     wall: Instant,
+    times: StageTimes,
 }
 
 impl Simulation {
@@ -212,6 +217,7 @@ impl Simulation {
             start_poses: poses,
             observers: Vec::new(),
             wall,
+            times: StageTimes::default(),
             clock,
         })
     }
@@ -232,7 +238,9 @@ impl Simulation {
         }
         if self.step < self.clock.total_steps {
             let t = self.time();
+            let start = Instant::now();
             self.control.command(&mut self.fleet, &self.sensing, &self.active);
+            let start = self.times.charge(Stage::Control, start);
             let boundary = physics::advance(
                 t,
                 self.clock.time_of(self.step + 1),
@@ -243,12 +251,16 @@ impl Simulation {
                 self.control.speeds(),
                 &self.active,
             );
+            self.times.charge(Stage::Physics, start);
             self.step += 1;
             self.next_boundary = boundary.map(|b| (self.step, b));
             self.observe()?;
         }
         self.finished = self.step == self.clock.total_steps;
-        self.notify(|o, sim| o.on_step(sim))
+        let start = Instant::now();
+        let notified = self.notify(|o, sim| o.on_step(sim));
+        self.times.charge(Stage::Observers, start);
+        notified
     }
 
     /// Run whole steps for `seconds` of simulated time, or to the end.
@@ -268,11 +280,15 @@ impl Simulation {
     fn observe(&mut self) -> Result<(), RunError> {
         let t = self.time();
         let first_event = self.events.len();
+        let start = Instant::now();
         self.field.advance_to(t);
+        let start = self.times.charge(Stage::Physics, start);
         self.faults.apply(t, &mut self.fleet, &mut self.ring, &mut self.active, &mut self.events);
+        let start = self.times.charge(Stage::Faults, start);
         if self.clock.is_sensor_step(self.step) {
             self.sensing.read(t, &self.fleet, self.field.as_ref(), &self.active, &mut self.events);
         }
+        let start = self.times.charge(Stage::Sensing, start);
         if self.clock.is_sample_step(self.step) {
             let mut labelled = self.sampling.step(
                 t,
@@ -283,26 +299,42 @@ impl Simulation {
                 &self.active,
                 &mut self.events,
             );
+            let start = self.times.charge(Stage::Sampling, start);
             self.sample_truth.inspect(t, self.field.as_ref(), &mut labelled);
+            let start = self.times.charge(Stage::SampleTruth, start);
             self.estimation.ingest(labelled);
+            let start = self.times.charge(Stage::Estimation, start);
             self.control.update_speeds(self.sampling.sampler(), &self.ring);
+            self.times.charge(Stage::Control, start);
         }
         let ticked = self.clock.is_tick(self.step);
         if ticked {
             self.tick(t)?;
         }
+        let start = Instant::now();
+        let notified = self.notify_since(first_event, ticked);
+        self.times.charge(Stage::Observers, start);
+        notified?;
+        if ticked {
+            self.ticks += 1;
+        }
+        Ok(())
+    }
+
+    /// The observers' share of a step: the events from `first_event` on, then the tick.
+    fn notify_since(&mut self, first_event: usize, ticked: bool) -> Result<(), RunError> {
         for k in first_event..self.events.len() {
             self.notify(|o, sim| o.on_event(sim, &sim.events[k]))?;
         }
         if ticked {
             self.notify(|o, sim| o.on_tick(sim))?;
-            self.ticks += 1;
         }
         Ok(())
     }
 
     /// Estimation and metrics at a tick.
     fn tick(&mut self, t: f64) -> Result<(), RunError> {
+        let start = Instant::now();
         let truth = match self.next_boundary.take() {
             Some((step, poly)) if step == self.step => poly,
             _ => self.field.polygon(t),
@@ -320,7 +352,9 @@ impl Simulation {
         let samples_in_windows = self.estimation.samples_in_windows(&self.ring);
         let windows_full = self.estimation.windows_full(&self.ring);
         let perimeter = enclosed.then(|| sampler.total_length());
+        let start = self.times.charge(Stage::Metrics, start);
         self.estimation.update(t, self.ticks, perimeter, &mut self.ring);
+        let start = self.times.charge(Stage::Estimation, start);
         let input = TickInput {
             t,
             tick: self.ticks,
@@ -335,6 +369,7 @@ impl Simulation {
         };
         let (first, full) = (self.metrics.first_estimate_at(), self.metrics.full_model_at());
         self.metrics.measure(input, &self.estimation);
+        self.times.charge(Stage::Metrics, start);
         if let (None, Some(e)) = (first, self.estimation.current()) {
             let text = format!("first estimate at t = {t:.1} s (time degree {})", e.degree);
             self.events.push(Event::info(t, text));
@@ -380,8 +415,11 @@ impl Simulation {
     /// Close the observers (the recording is written out) and return the results.
     pub fn finish(mut self) -> Result<RunOutput, RunError> {
         let mut out = self.take_output();
+        let start = Instant::now();
         self.close_observers(&mut out)?;
+        self.times.charge(Stage::Observers, start);
         out.summary = self.summary();
+        out.stage_times = self.times.clone();
         Ok(out)
     }
 
@@ -399,6 +437,7 @@ impl Simulation {
             events: std::mem::take(&mut self.events),
             final_samples: self.estimation.estimator().samples(&self.ring).copied().collect(),
             warnings: self.all_warnings(),
+            stage_times: self.times.clone(),
         }
     }
 
@@ -418,6 +457,11 @@ impl Simulation {
 impl Simulation {
     pub fn scenario(&self) -> &Scenario {
         &self.scenario
+    }
+
+    /// Wall time spent so far in each stage (see [`timing`]).
+    pub fn stage_times(&self) -> &StageTimes {
+        &self.times
     }
 
     /// Simulated time, s.
