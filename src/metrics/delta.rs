@@ -16,23 +16,49 @@ fn to_geo(poly: &[DVec2]) -> Polygon<f64> {
     Polygon::new(LineString::new(ring), vec![])
 }
 
-/// Area of a polygon made valid by the non-zero rule.
-pub fn valid_area(poly: &[DVec2]) -> f64 {
-    let p = to_geo(poly);
+fn valid_area_of(p: &Polygon<f64>) -> f64 {
     let empty = Polygon::new(LineString::new(vec![]), vec![]);
     p.boolean_op_with_fill_rule(&empty, OpType::Union, FillRule::NonZero).unsigned_area()
 }
 
+/// Area of a polygon made valid by the non-zero rule.
+pub fn valid_area(poly: &[DVec2]) -> f64 {
+    valid_area_of(&to_geo(poly))
+}
+
+/// The true region of one instant, converted and measured once for every δ
+/// scored against it (a tick scores the estimate, the baseline, the forecast and
+/// persistence against the same truth).
+pub struct TrueRegion {
+    polygon: Polygon<f64>,
+    area: f64,
+}
+
+impl TrueRegion {
+    pub fn new(truth: &[DVec2]) -> Self {
+        let polygon = to_geo(truth);
+        let area = valid_area_of(&polygon);
+        Self { polygon, area }
+    }
+
+    /// μ(Ω), made valid by the non-zero rule.
+    pub fn area(&self) -> f64 {
+        self.area
+    }
+
+    /// δ of `estimate` against this region; NaN if the region has no area.
+    pub fn delta(&self, estimate: &[DVec2]) -> f64 {
+        if self.area <= 0.0 {
+            return f64::NAN;
+        }
+        let xor = self.polygon.boolean_op_with_fill_rule(&to_geo(estimate), OpType::Xor, FillRule::NonZero);
+        xor.unsigned_area() / self.area
+    }
+}
+
 /// δ(Ω, Ω̂) = (μ(Ω∖Ω̂) + μ(Ω̂∖Ω)) / μ(Ω).
 pub fn delta(truth: &[DVec2], estimate: &[DVec2]) -> f64 {
-    let t = to_geo(truth);
-    let e = to_geo(estimate);
-    let true_area = valid_area(truth);
-    if true_area <= 0.0 {
-        return f64::NAN;
-    }
-    let xor = t.boolean_op_with_fill_rule(&e, OpType::Xor, FillRule::NonZero);
-    xor.unsigned_area() / true_area
+    TrueRegion::new(truth).delta(estimate)
 }
 
 #[cfg(test)]

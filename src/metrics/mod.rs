@@ -6,6 +6,6 @@ pub mod delta;
 pub mod distribution;
 pub mod stats;
 
-pub use delta::delta;
+pub use delta::{TrueRegion, delta};
 pub use distribution::distribution_errors;
 pub use stats::RunningStats;

@@ -10,7 +10,8 @@ use super::fleet::Fleet;
 use super::sample_truth::SampleErrors;
 use crate::field::contour::Contour;
 use crate::geometry::{DVec2, nearest_edge, perimeter};
-use crate::metrics::{RunningStats, delta};
+use crate::metrics::{RunningStats, TrueRegion};
+use rayon::prelude::*;
 
 /// One tick of metrics.
 #[derive(Debug, Clone, PartialEq)]
@@ -144,33 +145,65 @@ impl MetricsStage {
             self.stats.sample_offset.push(e.offset_m);
             self.stats.label_error.push(e.label_error_m);
         }
-        let contour = (estimation.current().is_some() || !self.pending.is_empty())
-            .then(|| Contour::new(input.truth.to_vec()));
-        if let Some(e) = estimation.current() {
+        let estimate = estimation.current();
+        // Forecasts are scored from the full model on, like δ.
+        if let Some(e) = estimate.filter(|e| e.full_model) {
+            self.pending.push_back(Pending {
+                due: input.tick + self.forecast_ticks,
+                forecast: e.forecast.clone(),
+                band: e.forecast_band.clone(),
+                persistence: e.curve.clone(),
+            });
+        }
+        let due = self.take_due_forecast(input.tick);
+        // The polygons this tick scores, all against the same truth: δ is most of the
+        // metrics' time, and the scores are independent, so they run in parallel.
+        let scored: Vec<&[DVec2]> = [
+            estimate.map(|e| e.curve.as_slice()),
+            estimation.baseline(),
+            due.as_ref().map(|p| p.forecast.as_slice()),
+            due.as_ref().map(|p| p.persistence.as_slice()),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        let bands: Vec<&[(DVec2, f64)]> = [
+            estimate.filter(|e| e.full_model).map(|e| e.band.as_slice()),
+            due.as_ref().map(|p| p.band.as_slice()),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        let (mut deltas, mut coverages) = rayon::join(
+            || {
+                let truth = TrueRegion::new(input.truth);
+                scored.par_iter().map(|p| truth.delta(p)).collect::<Vec<_>>().into_iter()
+            },
+            || {
+                let contour = (!bands.is_empty()).then(|| Contour::new(input.truth.to_vec()));
+                let coverage = |b: &&[(DVec2, f64)]| band_coverage(b, contour.as_ref().expect("built for bands"));
+                bands.iter().map(coverage).collect::<Vec<_>>().into_iter()
+            },
+        );
+        let mut next = || deltas.next().expect("one δ per scored polygon");
+        if let Some(e) = estimate {
             self.first_estimate_at.get_or_insert(input.t);
             row.degree = Some(e.degree);
-            let d = delta(input.truth, &e.curve);
+            let d = next();
             if e.full_model {
                 self.full_model_at.get_or_insert(input.t);
                 row.delta = Some(d);
                 self.stats.delta.push(d);
-                let coverage = band_coverage(&e.band, contour.as_ref().expect("built with an estimate"));
+                let coverage = coverages.next().expect("one coverage per band");
                 row.band_coverage = Some(coverage);
                 self.stats.band_coverage.push(coverage);
-                // Forecasts are scored from the full model on, like δ.
-                self.pending.push_back(Pending {
-                    due: input.tick + self.forecast_ticks,
-                    forecast: e.forecast.clone(),
-                    band: e.forecast_band.clone(),
-                    persistence: e.curve.clone(),
-                });
             } else {
                 row.early_delta = Some(d);
                 self.stats.early_delta.push(d);
             }
         }
-        if let Some(b) = estimation.baseline() {
-            let d = delta(input.truth, b);
+        if estimation.baseline().is_some() {
+            let d = next();
             row.baseline_delta = Some(d);
             self.stats.baseline_delta.push(d);
         }
@@ -178,29 +211,28 @@ impl MetricsStage {
             self.stats.tracking_error.push(mean(row.tracking_error.iter().copied()));
             self.stats.distribution_error.push(mean(row.distribution_error.iter().map(|e| e.abs())));
         }
-        if let Some(contour) = &contour {
-            self.score_due_forecast(input.tick, input.truth, contour, &mut row);
+        if due.is_some() {
+            let (f, h) = (next(), next());
+            let c = coverages.next().expect("one coverage per band");
+            self.stats.forecast_delta.push(f);
+            self.stats.persistence_delta.push(h);
+            self.stats.forecast_band_coverage.push(c);
+            (row.forecast_delta, row.persistence_delta, row.forecast_band_coverage) = (Some(f), Some(h), Some(c));
         }
         self.last_row.insert(row)
     }
 
-    /// Score the forecast (and persistence) made for this tick, if any.
-    fn score_due_forecast(&mut self, tick: usize, truth: &[DVec2], contour: &Contour, row: &mut MetricRow) {
+    /// The forecast (and persistence) made for this tick, if any; older ones, whose
+    /// tick had no truth to score them against, are dropped.
+    fn take_due_forecast(&mut self, tick: usize) -> Option<Pending> {
+        let mut due = None;
         while self.pending.front().is_some_and(|f| f.due <= tick) {
             let p = self.pending.pop_front().expect("checked non-empty");
             if p.due == tick {
-                let (f, h, c) = (
-                    delta(truth, &p.forecast),
-                    delta(truth, &p.persistence),
-                    band_coverage(&p.band, contour),
-                );
-                self.stats.forecast_delta.push(f);
-                self.stats.persistence_delta.push(h);
-                self.stats.forecast_band_coverage.push(c);
-                (row.forecast_delta, row.persistence_delta, row.forecast_band_coverage) =
-                    (Some(f), Some(h), Some(c));
+                due = Some(p);
             }
         }
+        due
     }
 
     /// When the first estimate was made, and when the full model took over.
