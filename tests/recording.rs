@@ -84,6 +84,35 @@ fn stopped_run_still_leaves_a_valid_recording() {
     assert!(contents.entities.contains(entities::EVENTS));
 }
 
+/// Frames are buffered and sent as columns every 30 simulated seconds; a run that
+/// ends between two flushes, finished or abandoned after an error, loses none.
+#[test]
+fn frames_between_flushes_reach_the_file_on_finish_and_on_abandon() {
+    use boundary_fleet::runner::RecordingObserver;
+    use boundary_fleet::simulation::Simulation;
+    let dir = common::tempdir("flush");
+    let s = common::scenario("paper-analytic");
+    for abandon in [false, true] {
+        let rrd = dir.join(format!("part-{abandon}.rrd"));
+        let mut sim = Simulation::new(&s).unwrap();
+        let sinks = boundary_fleet::recording::Sinks { rrd: Some(rrd.clone()), ..Default::default() };
+        let observer = RecordingObserver::open(&sim, &sinks).unwrap();
+        sim.add_observer(Box::new(observer));
+        sim.advance(45.0).unwrap();
+        let ticks = (sim.time() * s.recording.rate).round() as usize + 1;
+        if abandon {
+            sim.abandon();
+        } else {
+            sim.stop_early().unwrap();
+            sim.finish().unwrap();
+        }
+        let contents = read_rrd(&rrd).unwrap();
+        let truth = &contents.rows[&(entities::TRUE_BOUNDARY.to_string(), "LineStrips2D:strips".to_string())];
+        assert_eq!(truth.len(), ticks, "abandon = {abandon}: one frame per tick up to 45 s");
+        assert_eq!(truth.last().unwrap().0, 45_000_000_000, "the last frame, at 45 s");
+    }
+}
+
 #[test]
 fn ctrl_c_on_the_command_line_finishes_the_file() {
     let dir = common::tempdir("sigint");

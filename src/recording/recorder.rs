@@ -2,13 +2,12 @@
 //! this module decides how it looks.
 
 use std::path::PathBuf;
+use std::time::{Duration, Instant};
 
-use rerun::{
-    Arrows2D, Color, LineStrips2D, Points2D, Radius, RecordingStream, RecordingStreamBuilder, Scalars,
-    TextLog,
-};
+use rerun::{Color, Radius, RecordingStream, RecordingStreamBuilder, TextLog};
 
 use super::blueprint::default_layout;
+use super::columns::{ColumnBuffer, Drawing};
 use super::entities as ent;
 use crate::geometry::DVec2;
 
@@ -35,8 +34,22 @@ pub struct BoatFrame {
     pub distribution_error: Option<f64>,
 }
 
+/// Buffered frames are sent every this many simulated seconds (and at the end):
+/// long enough for chunks of tens of rows, short enough to bound the memory held.
+pub const FLUSH_EVERY_S: f64 = 30.0;
+/// …and, when a viewer watches live, at least this often in wall time.
+pub const LIVE_FLUSH: Duration = Duration::from_millis(100);
+
 pub struct Recorder {
     rec: RecordingStream,
+    /// Each tick's drawings, until the next flush.
+    columns: ColumnBuffer,
+    /// The frame time set last, s.
+    time: f64,
+    flushed_at: f64,
+    /// A viewer is connected (or spawned): flush on wall time too.
+    live: bool,
+    flushed_wall: Instant,
 }
 
 const PALETTE: [(u8, u8, u8); 10] = [
@@ -163,80 +176,81 @@ impl Recorder {
             let style = rerun::SeriesLines::new().with_colors([Color::from_rgb(r, g, b)]).with_names([name]);
             rec.log_static(path, &style).map_err(err)?;
         }
-        Ok(Self { rec })
+        let live = sinks.spawn || sinks.connect.is_some();
+        Ok(Self {
+            rec,
+            columns: ColumnBuffer::default(),
+            time: 0.0,
+            flushed_at: 0.0,
+            live,
+            flushed_wall: Instant::now(),
+        })
     }
 
-    pub fn set_time(&self, t: f64) {
+    /// Set the time of what follows; sends the buffered frames when they are due.
+    pub fn set_time(&mut self, t: f64) -> RecordResult<()> {
+        self.time = t;
         self.rec.set_duration_secs(ent::TIMELINE, t);
+        let due = t - self.flushed_at >= FLUSH_EVERY_S || (self.live && self.flushed_wall.elapsed() >= LIVE_FLUSH);
+        if due { self.flush() } else { Ok(()) }
+    }
+
+    /// Send every buffered frame.
+    pub fn flush(&mut self) -> RecordResult<()> {
+        self.flushed_at = self.time;
+        self.flushed_wall = Instant::now();
+        if self.columns.is_empty() {
+            return Ok(());
+        }
+        self.columns.flush(&self.rec)
+    }
+
+    fn draw(&mut self, path: &str, drawing: Drawing) {
+        self.columns.push(path, self.time, drawing);
     }
 
     fn log(&self, path: &str, what: &impl rerun::AsComponents) -> RecordResult<()> {
         self.rec.log(path, what).map_err(err)
     }
 
-    pub fn true_boundary(&self, poly: &[DVec2]) -> RecordResult<()> {
-        self.log(
-            ent::TRUE_BOUNDARY,
-            &LineStrips2D::new([closed(poly)])
-                .with_colors([Color::from_rgb(235, 235, 235)])
-                .with_radii([Radius::new_ui_points(1.5)]),
-        )
+    pub fn true_boundary(&mut self, poly: &[DVec2]) {
+        let (colors, radii) = ([Color::from_rgb(235, 235, 235)], [Radius::new_ui_points(1.5)]);
+        self.draw(ent::TRUE_BOUNDARY, Drawing::Strips { strips: vec![closed(poly)], colors: &colors, radii: &radii });
     }
 
     /// The fitted curve and its ±2σ band (two thin strips).
-    pub fn estimate(&self, curve: &[(DVec2, f64)]) -> RecordResult<()> {
+    pub fn estimate(&mut self, curve: &[(DVec2, f64)]) {
         let pts: Vec<DVec2> = curve.iter().map(|c| c.0).collect();
         let (inner, outer) = band_edges(curve);
         let blue = Color::from_rgb(30, 110, 230);
         let band = Color::from_unmultiplied_rgba(30, 110, 230, 110);
-        self.log(
-            ent::ESTIMATE,
-            &LineStrips2D::new([closed(&pts), closed(&inner), closed(&outer)])
-                .with_colors([blue, band, band])
-                .with_radii([
-                    Radius::new_ui_points(2.0),
-                    Radius::new_ui_points(0.75),
-                    Radius::new_ui_points(0.75),
-                ]),
-        )
+        let radii = [Radius::new_ui_points(2.0), Radius::new_ui_points(0.75), Radius::new_ui_points(0.75)];
+        let strips = vec![closed(&pts), closed(&inner), closed(&outer)];
+        self.draw(ent::ESTIMATE, Drawing::Strips { strips, colors: &[blue, band, band], radii: &radii });
     }
 
     /// The forecast curve and, from `band`, its ±2σ band.
-    pub fn forecast(&self, pts: &[DVec2], band: &[(DVec2, f64)]) -> RecordResult<()> {
+    pub fn forecast(&mut self, pts: &[DVec2], band: &[(DVec2, f64)]) {
         let (inner, outer) = band_edges(band);
         let purple = Color::from_rgb(150, 60, 200);
         let faint = Color::from_unmultiplied_rgba(150, 60, 200, 90);
-        self.log(
-            ent::FORECAST,
-            &LineStrips2D::new([closed(pts), closed(&inner), closed(&outer)])
-                .with_colors([purple, faint, faint])
-                .with_radii([
-                    Radius::new_ui_points(1.0),
-                    Radius::new_ui_points(0.5),
-                    Radius::new_ui_points(0.5),
-                ]),
-        )
+        let radii = [Radius::new_ui_points(1.0), Radius::new_ui_points(0.5), Radius::new_ui_points(0.5)];
+        let strips = vec![closed(pts), closed(&inner), closed(&outer)];
+        self.draw(ent::FORECAST, Drawing::Strips { strips, colors: &[purple, faint, faint], radii: &radii });
     }
 
-    pub fn baseline(&self, pts: &[DVec2]) -> RecordResult<()> {
-        self.log(
-            ent::BASELINE,
-            &LineStrips2D::new([closed(pts)])
-                .with_colors([Color::from_rgb(230, 150, 20)])
-                .with_radii([Radius::new_ui_points(1.0)]),
-        )
+    pub fn baseline(&mut self, pts: &[DVec2]) {
+        let (colors, radii) = ([Color::from_rgb(230, 150, 20)], [Radius::new_ui_points(1.0)]);
+        self.draw(ent::BASELINE, Drawing::Strips { strips: vec![closed(pts)], colors: &colors, radii: &radii });
     }
 
-    pub fn samples(&self, samples: &[(usize, DVec2)]) -> RecordResult<()> {
-        let pos: Vec<[f32; 2]> = samples.iter().map(|s| [s.1.x as f32, s.1.y as f32]).collect();
+    pub fn samples(&mut self, samples: &[(usize, DVec2)]) {
+        let positions: Vec<[f32; 2]> = samples.iter().map(|s| [s.1.x as f32, s.1.y as f32]).collect();
         let colors: Vec<Color> = samples.iter().map(|s| robot_color(s.0)).collect();
-        self.log(
-            ent::SAMPLES,
-            &Points2D::new(pos).with_colors(colors).with_radii([Radius::new_ui_points(2.0)]),
-        )
+        self.draw(ent::SAMPLES, Drawing::Points { positions, colors, radii: &[Radius::new_ui_points(2.0)] });
     }
 
-    pub fn boats(&self, boats: &[Option<BoatFrame>]) -> RecordResult<()> {
+    pub fn boats(&mut self, boats: &[Option<BoatFrame>]) {
         for (i, boat) in boats.iter().enumerate() {
             let Some(b) = boat else { continue };
             let color = robot_color(i);
@@ -245,10 +259,11 @@ impl Recorder {
             let (hl, hw) = (0.5 * b.length, 0.5 * b.width);
             let hull =
                 [body(-hl, -hw), body(0.6 * hl, -hw), body(hl, 0.0), body(0.6 * hl, hw), body(-hl, hw)];
-            let outline = LineStrips2D::new([closed(&hull)])
-                .with_colors([color])
-                .with_radii([Radius::new_ui_points(1.5)]);
-            // Heading arrow (hull length ahead) and thrust arrows (length ∝ thrust).
+            let path = ent::boat(i);
+            let outline = [Radius::new_ui_points(1.5)];
+            self.draw(&path, Drawing::Strips { strips: vec![closed(&hull)], colors: &[color], radii: &outline });
+            // Heading arrow (hull length ahead) and thrust arrows (length ∝ thrust),
+            // in the same rows as the outline.
             let fwd = DVec2::new(c, s);
             let mut origins = vec![b.position];
             let mut vectors = vec![fwd * (2.0 * b.length)];
@@ -256,48 +271,36 @@ impl Recorder {
                 origins.push(p);
                 vectors.push(fwd * (frac * 1.5 * b.length));
             }
-            let arrows = Arrows2D::from_vectors(xy(&vectors)).with_origins(xy(&origins)).with_colors([
-                color,
-                Color::from_rgb(220, 60, 60),
-                Color::from_rgb(60, 180, 60),
-            ]);
-            // Both archetypes in one call: one row per boat and tick.
-            let pose: [&dyn rerun::AsComponents; 2] = [&outline, &arrows];
-            self.log(&ent::boat(i), &pose)?;
-            self.log(
-                &ent::boat_path(i),
-                &LineStrips2D::new([xy(&b.path)])
-                    .with_colors([robot_color_alpha(i, 120)])
-                    .with_radii([Radius::new_ui_points(0.75)]),
-            )?;
-            self.log(
-                &ent::piecewise(i),
-                &LineStrips2D::new([xy(&b.piecewise)])
-                    .with_colors([color])
-                    .with_radii([Radius::new_ui_points(3.0)]),
-            )?;
-            self.scalar(&ent::tracking_error(i), b.tracking_error)?;
+            let colors = [color, Color::from_rgb(220, 60, 60), Color::from_rgb(60, 180, 60)];
+            self.draw(&path, Drawing::Arrows { vectors: xy(&vectors), origins: xy(&origins), colors: &colors, radii: &[] });
+            let trail = (robot_color_alpha(i, 120), [Radius::new_ui_points(0.75)]);
+            let strips = vec![xy(&b.path)];
+            self.draw(&ent::boat_path(i), Drawing::Strips { strips, colors: &[trail.0], radii: &trail.1 });
+            let strips = vec![xy(&b.piecewise)];
+            let radii = [Radius::new_ui_points(3.0)];
+            self.draw(&ent::piecewise(i), Drawing::Strips { strips, colors: &[color], radii: &radii });
+            self.scalar(&ent::tracking_error(i), b.tracking_error);
             if let Some(e) = b.distribution_error {
-                self.scalar(&ent::distribution_error(i), e)?;
+                self.scalar(&ent::distribution_error(i), e);
             }
         }
-        Ok(())
     }
 
-    pub fn flow(&self, arrows: &[(DVec2, DVec2)]) -> RecordResult<()> {
+    pub fn flow(&mut self, arrows: &[(DVec2, DVec2)]) {
         let origins: Vec<DVec2> = arrows.iter().map(|a| a.0).collect();
         let vectors: Vec<DVec2> = arrows.iter().map(|a| a.1).collect();
-        self.log(
+        let (colors, radii) = ([Color::from_unmultiplied_rgba(90, 160, 220, 70)], [Radius::new_ui_points(0.5)]);
+        self.draw(
             ent::FLOW,
-            &Arrows2D::from_vectors(xy(&vectors))
-                .with_origins(xy(&origins))
-                .with_colors([Color::from_unmultiplied_rgba(90, 160, 220, 70)])
-                .with_radii([Radius::new_ui_points(0.5)]),
-        )
+            Drawing::Arrows { vectors: xy(&vectors), origins: xy(&origins), colors: &colors, radii: &radii },
+        );
     }
 
-    pub fn scalar(&self, path: &str, value: f64) -> RecordResult<()> {
-        if value.is_finite() { self.log(path, &Scalars::single(value)) } else { Ok(()) }
+    /// A point of a time series; not-a-number values are left out, as gaps.
+    pub fn scalar(&mut self, path: &str, value: f64) {
+        if value.is_finite() {
+            self.draw(path, Drawing::Scalar(value));
+        }
     }
 
     pub fn event(&self, text: &str, warn: bool) -> RecordResult<()> {
@@ -307,10 +310,12 @@ impl Recorder {
 
     /// Flush everything; the file sink writes its footer when the stream closes.
     /// A viewer that cannot be reached fails the flush after at most [`FLUSH_TIMEOUT`].
-    pub fn finish(self) -> RecordResult<()> {
+    pub fn finish(mut self) -> RecordResult<()> {
+        let buffered = self.flush();
         let flushed = self.rec.flush_with_timeout(FLUSH_TIMEOUT);
         self.rec.disconnect();
         drop(self.rec);
+        buffered?;
         flushed.map_err(|e| format!("recording: could not deliver everything (is the viewer running?): {e}"))
     }
 }

@@ -33,24 +33,23 @@ impl RecordingObserver {
         })
     }
 
-    fn frame(&self, rec: &Recorder, sim: &Simulation) -> Result<(), String> {
+    fn frame(rec: &mut Recorder, sim: &Simulation, flow: Option<(&[DVec2], f64)>) -> Result<(), String> {
         let Some(tick) = sim.last_tick() else { return Ok(()) };
-        rec.set_time(tick.t);
-        rec.true_boundary(&tick.truth)?;
+        rec.set_time(tick.t)?;
+        rec.true_boundary(&tick.truth);
         if let Some(e) = sim.last_estimate() {
-            rec.estimate(&e.band)?;
-            rec.forecast(&e.forecast, &e.forecast_band)?;
+            rec.estimate(&e.band);
+            rec.forecast(&e.forecast, &e.forecast_band);
         }
         if let Some(b) = sim.baseline() {
-            rec.baseline(b)?;
+            rec.baseline(b);
         }
-        rec.boats(&boat_frames(sim))?;
+        rec.boats(&boat_frames(sim));
         let samples: Vec<(usize, DVec2)> = sim.window_samples().map(|(i, s)| (i, s.p)).collect();
-        rec.samples(&samples)?;
-        if let Some(grid) = &self.flow_grid {
-            let arrows: Vec<(DVec2, DVec2)> =
-                grid.iter().map(|&p| (p, sim.current(p) * self.arrow_scale)).collect();
-            rec.flow(&arrows)?;
+        rec.samples(&samples);
+        if let Some((grid, scale)) = flow {
+            let arrows: Vec<(DVec2, DVec2)> = grid.iter().map(|&p| (p, sim.current(p) * scale)).collect();
+            rec.flow(&arrows);
         }
         if let Some(row) = sim.last_row() {
             for (path, value) in [
@@ -66,7 +65,7 @@ impl RecordingObserver {
                 (ent::LABEL_ERROR, row.label_error),
             ] {
                 if let Some(v) = value {
-                    rec.scalar(path, v)?;
+                    rec.scalar(path, v);
                 }
             }
         }
@@ -76,18 +75,18 @@ impl RecordingObserver {
 
 impl Observer for RecordingObserver {
     fn on_event(&mut self, _sim: &Simulation, event: &Event) -> Result<(), RunError> {
-        match &self.recorder {
+        match &mut self.recorder {
             Some(rec) if event.t >= self.start => {
-                rec.set_time(event.t);
-                rec.event(&event.text, event.warning).map_err(RunError::Recording)
+                rec.set_time(event.t).and_then(|_| rec.event(&event.text, event.warning)).map_err(RunError::Recording)
             }
             _ => Ok(()),
         }
     }
 
     fn on_tick(&mut self, sim: &Simulation) -> Result<(), RunError> {
-        match &self.recorder {
-            Some(rec) if sim.time() >= self.start => self.frame(rec, sim).map_err(RunError::Recording),
+        let flow = self.flow_grid.as_deref().map(|g| (g, self.arrow_scale));
+        match &mut self.recorder {
+            Some(rec) if sim.time() >= self.start => Self::frame(rec, sim, flow).map_err(RunError::Recording),
             _ => Ok(()),
         }
     }
