@@ -107,6 +107,39 @@ impl CurveFit {
         self.sigma * norm
     }
 
+    /// σ √(hᵀP⁻¹h) at the K points s = j/K of the curve at t. With h = F g(s) for
+    /// F = f(t) ⊗ I, ‖L⁻¹h‖ = ‖X g(s)‖ for X = L⁻¹F: one solve with 2M + 1
+    /// right-hand sides for the whole curve, then a D × (2M + 1) product per point,
+    /// where each point on its own costs a D × D triangular solve. (The norm of Xg,
+    /// not gᵀXᵀXg, keeps the accuracy where the band is narrow beside wide parts.)
+    pub fn predictive_sigmas(&self, t: f64, k: usize) -> Vec<f64> {
+        let g_len = self.basis.fourier_len();
+        let mut f = [0.0; 8];
+        self.basis.poly_terms(t, &mut f[..self.basis.poly + 1]);
+        let mut lift = DMatrix::<f64>::zeros(self.basis.dim(), g_len);
+        for (a, fa) in f.iter().enumerate().take(self.basis.poly + 1) {
+            for j in 0..g_len {
+                lift[(a * g_len + j, j)] = *fa;
+            }
+        }
+        let whitened = match &self.spread {
+            Spread::Svd(whiten) => whiten * lift,
+            Spread::Cholesky(ch) => {
+                ch.l_dirty().solve_lower_triangular_mut(&mut lift);
+                lift
+            }
+        };
+        let mut g = DVector::<f64>::zeros(g_len);
+        let mut v = DVector::<f64>::zeros(whitened.nrows());
+        (0..k)
+            .map(|j| {
+                self.basis.fourier_terms(j as f64 / k as f64, g.as_mut_slice());
+                v.gemv(1.0, &whitened, &g, 0.0);
+                self.sigma * v.norm()
+            })
+            .collect()
+    }
+
     /// The band's σ at (t, s): where the boundary itself may be, not only the fitted
     /// mean. `scatter` is the samples' spread about the curve, across it (the part
     /// the model cannot represent); the band adds the fit's own uncertainty,
@@ -118,10 +151,7 @@ impl CurveFit {
     /// K points with the band's σ (see [`CurveFit::band_sigma`]).
     pub fn curve_with_band(&self, t: f64, k: usize, scatter: f64) -> Vec<(DVec2, f64)> {
         let pts = self.curve(t, k);
-        pts.into_iter()
-            .enumerate()
-            .map(|(j, p)| (p, self.band_sigma(t, j as f64 / k as f64, scatter)))
-            .collect()
+        pts.into_iter().zip(self.predictive_sigmas(t, k)).map(|(p, sigma)| (p, scatter.hypot(sigma))).collect()
     }
 
     /// RMS distance of the samples from the curve, across it: each residual's
@@ -155,8 +185,7 @@ impl CurveFit {
 
     /// K points with their predictive σ.
     pub fn curve_with_sigma(&self, t: f64, k: usize) -> Vec<(DVec2, f64)> {
-        let pts = self.curve(t, k);
-        pts.into_iter().enumerate().map(|(j, p)| (p, self.predictive_sigma(t, j as f64 / k as f64))).collect()
+        self.curve(t, k).into_iter().zip(self.predictive_sigmas(t, k)).collect()
     }
 }
 

@@ -256,7 +256,7 @@ impl EstimationStage {
                 let fit = self.estimator.solve(info, d).ok()?;
                 let scatter = fit.normal_scatter(self.estimator.samples(ring));
                 let width: f64 =
-                    (0..PROBES).map(|j| fit.band_sigma(t, j as f64 / PROBES as f64, scatter)).sum();
+                    fit.predictive_sigmas(t, PROBES).into_iter().map(|sigma| scatter.hypot(sigma)).sum();
                 Some((width, fit, d, scatter))
             })
             .min_by(|a, b| a.0.total_cmp(&b.0))
