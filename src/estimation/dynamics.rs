@@ -253,14 +253,14 @@ impl MotionSamples {
     /// Least squares of every series on [1, u] or [1, u, cos ωu, sin ωu], each
     /// evaluated at u = 1 (one horizon ahead).
     fn fit(&self, omega: Option<f64>) -> Option<MotionFit> {
-        let row = |u: f64| -> Vec<f64> {
+        let k = if omega.is_some() { 4 } else { 2 };
+        let row = |u: f64| -> [f64; 4] {
             match omega {
-                None => vec![1.0, u],
-                Some(w) => vec![1.0, u, (w * u).cos(), (w * u).sin()],
+                None => [1.0, u, 0.0, 0.0],
+                Some(w) => [1.0, u, (w * u).cos(), (w * u).sin()],
             }
         };
-        let rows: Vec<Vec<f64>> = self.u.iter().map(|&u| row(u)).collect();
-        let k = rows[0].len();
+        let rows: Vec<[f64; 4]> = self.u.iter().map(|&u| row(u)).collect();
         let mut g = DMatrix::<f64>::zeros(k, k);
         for r in &rows {
             for a in 0..k {
@@ -276,17 +276,19 @@ impl MotionSamples {
             g[(a, a)] += ridge;
         }
         let ch = Cholesky::new(g)?;
-        let ahead = DVector::from_vec(row(1.0));
+        let ahead = DVector::from_column_slice(&row(1.0)[..k]);
+        let (mut r, mut c) = (DVector::<f64>::zeros(k), DVector::<f64>::zeros(k));
         let mut rss = 0.0;
         let mut values = Vec::with_capacity(self.series.len());
         for (y, w) in self.series.iter().zip(&self.weights) {
-            let mut r = DVector::<f64>::zeros(k);
+            r.fill(0.0);
             for (ri, yi) in rows.iter().zip(y) {
                 for a in 0..k {
                     r[a] += ri[a] * yi;
                 }
             }
-            let c = ch.solve(&r);
+            c.copy_from(&r);
+            ch.solve_mut(&mut c);
             let yy: f64 = y.iter().map(|v| v * v).sum();
             rss += w * (yy - c.dot(&r)).max(0.0);
             values.push(c.dot(&ahead));
