@@ -39,6 +39,9 @@ impl Information {
     /// Add w · (h hᵀ, h yᵀ).
     pub fn add_regressor(&mut self, h: &[f64], y: DVec2, w: f64) {
         let d = self.dim();
+        // P is column-major: column i's rows i.. are one contiguous run, which the
+        // compiler vectorizes.
+        let p = self.p.as_mut_slice();
         for i in 0..d {
             let wh = w * h[i];
             if wh == 0.0 {
@@ -46,8 +49,7 @@ impl Information {
             }
             // Lower triangle only (rows j ≥ i): P is symmetric and the Cholesky
             // factorization reads no more.
-            let col = self.p.column_mut(i);
-            for (pj, hj) in col.into_iter().skip(i).zip(&h[i..]) {
+            for (pj, hj) in p[i * d + i..(i + 1) * d].iter_mut().zip(&h[i..d]) {
                 *pj += wh * hj;
             }
             self.q[(i, 0)] += wh * y.x;

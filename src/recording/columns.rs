@@ -161,10 +161,10 @@ impl Rows {
     }
 }
 
-/// Every entity's rows since the last flush.
+/// Every entity's rows since the last flush, by entity path, then kind.
 #[derive(Default)]
 pub struct ColumnBuffer {
-    rows: BTreeMap<(String, Kind), Rows>,
+    rows: BTreeMap<String, BTreeMap<Kind, Rows>>,
     /// Rows buffered, over all entities.
     pending: usize,
 }
@@ -177,8 +177,12 @@ impl ColumnBuffer {
             Drawing::Arrows { .. } => Kind::Arrows,
             Drawing::Scalar(_) => Kind::Scalar,
         };
-        let key = (path.to_string(), kind);
-        self.rows.entry(key).or_default().push(t, drawing);
+        // Looked up by &str: the path is copied only the first time it is drawn.
+        let entity = match self.rows.get_mut(path) {
+            Some(entity) => entity,
+            None => self.rows.entry(path.to_string()).or_default(),
+        };
+        entity.entry(kind).or_default().push(t, drawing);
         self.pending += 1;
     }
 
@@ -186,15 +190,14 @@ impl ColumnBuffer {
         self.pending == 0
     }
 
-    /// Send every entity's rows as one chunk each, in entity order.
+    /// Send every entity's rows as one chunk per kind, in entity order.
     pub fn flush(&mut self, rec: &RecordingStream) -> Result<(), String> {
-        for ((path, kind), rows) in self.rows.iter_mut() {
-            if rows.times.is_empty() {
-                continue;
+        for (path, kinds) in self.rows.iter_mut() {
+            for (kind, rows) in kinds.iter_mut().filter(|(_, rows)| !rows.times.is_empty()) {
+                let columns = rows.columns(*kind)?;
+                let times = TimeColumn::new_duration_secs(TIMELINE, std::mem::take(&mut rows.times));
+                rec.send_columns(path.as_str(), [times], columns).map_err(|e| format!("recording: {e}"))?;
             }
-            let columns = rows.columns(*kind)?;
-            let times = TimeColumn::new_duration_secs(TIMELINE, std::mem::take(&mut rows.times));
-            rec.send_columns(path.as_str(), [times], columns).map_err(|e| format!("recording: {e}"))?;
         }
         self.pending = 0;
         Ok(())
