@@ -2,7 +2,6 @@
 //! Each case also prints its real-time factor (simulated s per wall s).
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use boundary_fleet::recording::Sinks;
 use boundary_fleet::runner::{self, RunOptions};
@@ -23,9 +22,7 @@ fn run_once(s: &Scenario, rrd: bool) -> f64 {
     } else {
         Sinks::default()
     };
-    let t0 = Instant::now();
     let out = runner::run(s, &RunOptions { sinks, ..Default::default() }).unwrap();
-    let _ = t0;
     out.summary.realtime_factor
 }
 
@@ -45,6 +42,10 @@ fn bench(c: &mut Criterion) {
         println!("realtime_factor advected-dye physics n={n} with recording: {:.0}x", run_once(&adv, true));
         g.bench_function(format!("advected-dye n={n} 480 s, recording"), |b| b.iter(|| run_once(&adv, true)));
     }
+
+    let large = scenario("large-fleet");
+    println!("realtime_factor large-fleet n=100 with recording: {:.0}x", run_once(&large, true));
+    g.bench_function("large-fleet n=100 260 s, recording", |b| b.iter(|| run_once(&large, true)));
 
     // Fleet size: robots share the loop, so they slow down as there are more of them
     // (the paper's trade-off), keeping about four samples between neighbours. Each
