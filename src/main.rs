@@ -6,12 +6,12 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use boundary_fleet::error::{InputError, check_count};
-use boundary_fleet::estimation::{Basis, TimeScaling, batch, samples_csv};
+use boundary_fleet::error::InputError;
+use boundary_fleet::estimation::{samples_csv, user_fit};
 use boundary_fleet::recording::Sinks;
 use boundary_fleet::recording::inspect::read_rrd;
 use boundary_fleet::runner::{self, RunOptions};
-use boundary_fleet::scenario::Scenario;
+use boundary_fleet::scenario::{Scenario, overrides};
 use boundary_fleet::simulation::Simulation;
 use clap::{Parser, Subcommand};
 
@@ -47,6 +47,9 @@ enum Command {
         /// Simulated seconds.
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
+        /// key=value with a dotted scenario key, e.g. estimator.poly=1 (repeatable).
+        #[arg(long = "set")]
+        sets: Vec<String>,
         /// Write the summary as JSON.
         #[arg(long)]
         summary: Option<PathBuf>,
@@ -141,9 +144,23 @@ fn main() -> ExitCode {
 
 fn dispatch(cmd: Command) -> Result<(), String> {
     match cmd {
-        Command::Run { scenario, rrd, connect, spawn, seed, robots, duration, summary, history, quiet } => {
-            let s = Scenario::load(&scenario).map_err(|e| e.to_string())?;
-            let s = runner::apply_overrides(s, seed, robots, duration).map_err(|e| e.to_string())?;
+        Command::Run {
+            scenario,
+            rrd,
+            connect,
+            spawn,
+            seed,
+            robots,
+            duration,
+            sets,
+            summary,
+            history,
+            quiet,
+        } => {
+            let sets =
+                sets.iter().map(|s| run_set(s)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
+            let s =
+                runner::load_scenario(&scenario, &sets, seed, robots, duration).map_err(|e| e.to_string())?;
             let rrd = match (rrd, &connect, spawn) {
                 (Some(p), _, _) => Some(p),
                 (None, None, false) => Some(PathBuf::from(format!("{}.rrd", s.name))),
@@ -174,8 +191,8 @@ fn dispatch(cmd: Command) -> Result<(), String> {
                     .map_err(|e| format!("{}: {e}", p.display()))?;
             }
             if let Some(p) = summary {
-                let json = serde_json::to_string_pretty(&out.summary).map_err(|e| e.to_string())?;
-                std::fs::write(&p, json + "\n").map_err(|e| format!("{}: {e}", p.display()))?;
+                let json = out.summary.to_json().map_err(|e| e.to_string())?;
+                std::fs::write(&p, json).map_err(|e| format!("{}: {e}", p.display()))?;
             }
             Ok(())
         }
@@ -229,6 +246,18 @@ fn dispatch(cmd: Command) -> Result<(), String> {
             }
             Ok(())
         }
+    }
+}
+
+/// One `run --set key=value`: a single value, unlike a sweep's `key=v1,v2`.
+fn run_set(text: &str) -> Result<(String, toml::Value), InputError> {
+    let (key, mut values) = boundary_fleet::sweep::parse_set(text)?;
+    match (values.pop(), values.is_empty()) {
+        (Some(v), true) => Ok((key, overrides::parse_value(&v))),
+        _ => Err(InputError::arg(
+            "--set",
+            format!("run takes one value per key (got `{text}`); a sweep takes key=v1,v2"),
+        )),
     }
 }
 
@@ -294,15 +323,11 @@ fn fit(
     points: i64,
     out: Option<&Path>,
 ) -> Result<(), String> {
-    let fourier = check_count("--fourier", fourier, 0, 64).map_err(|e| e.to_string())?;
-    let poly = check_count("--poly", poly, 0, 6).map_err(|e| e.to_string())?;
-    let points = check_count("--points", points, 1, 100_000).map_err(|e| e.to_string())?;
-    if !at.is_finite() {
-        return Err(InputError::arg("--at", "must be a finite time").to_string());
-    }
+    // Options first, so that a bad one is reported before the file is read.
+    user_fit::check_orders(fourier, poly).map_err(|e| e.to_string())?;
+    let points = user_fit::check_curve(at, points).map_err(|e| e.to_string())?;
     let data = samples_csv::read_samples(samples).map_err(|e| e.to_string())?;
-    let basis = Basis::new(fourier, poly, TimeScaling::covering(data.iter().map(|s| s.t)));
-    let fit = batch::fit(&basis, &data, None).map_err(|e| format!("{}: {e}", samples.display()))?;
+    let fit = user_fit::fit(&data, fourier, poly, Some(samples)).map_err(|e| e.to_string())?;
     let mut text = String::from("s,x,y,sigma\n");
     for (j, (p, sigma)) in fit.curve_with_sigma(at, points).into_iter().enumerate() {
         text.push_str(&format!("{},{},{},{}\n", j as f64 / points as f64, p.x, p.y, sigma));

@@ -9,7 +9,8 @@
 //! - `curve`: a solved fit, evaluated at any t with its predictive σ;
 //! - `dynamics`: forecasting by the learned motion of the curve's coefficients;
 //! - `baseline`: the polygon-through-the-last-lap comparison;
-//! - `samples_csv`: reading `t,s,x,y` samples for `boundary-fleet fit`.
+//! - `samples_csv`: reading `t,s,x,y` samples for `boundary-fleet fit`;
+//! - `user_fit`: the fit that `boundary-fleet fit` and Python's `fit` make of them.
 
 pub mod baseline;
 pub mod basis;
@@ -21,6 +22,7 @@ pub mod gps_bias;
 pub mod information;
 pub mod rls;
 pub mod samples_csv;
+pub mod user_fit;
 pub mod window;
 
 use crate::geometry::DVec2;

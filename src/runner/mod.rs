@@ -5,6 +5,7 @@
 mod observers;
 mod record;
 
+use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -81,41 +82,69 @@ pub fn apply_overrides(
     Ok(s)
 }
 
-/// The history as CSV: one row per tick; per-robot columns hold the mean over robots.
+/// The scenario as `run` takes it: the file with the `--set` values written in, then
+/// the `--seed`, `--robots` and `--duration` overrides, validated. The command line and
+/// Python's `run` and `Simulation` share it, so that they run the same scenario.
+pub fn load_scenario(
+    path: &Path,
+    sets: &[(String, toml::Value)],
+    seed: Option<u64>,
+    robots: Option<i64>,
+    duration: Option<f64>,
+) -> InputResult<Scenario> {
+    apply_overrides(Scenario::load_with_sets(path, sets)?, seed, robots, duration)
+}
+
+/// One column of the history: a number per tick (`None` where the tick had none) or a flag.
+#[derive(Debug, Clone, PartialEq)]
+pub enum HistoryColumn {
+    Numbers(Vec<Option<f64>>),
+    Flags(Vec<bool>),
+}
+
+/// The history by column, in the order of [`history_csv`], which is made from it (and
+/// Python's `run(...).history`, so the two agree). Per-robot metrics hold the mean of
+/// their absolute values over robots.
+pub fn history_columns(rows: &[MetricRow]) -> Vec<(&'static str, HistoryColumn)> {
+    let mean = |v: &[f64]| (!v.is_empty()).then(|| v.iter().map(|x| x.abs()).sum::<f64>() / v.len() as f64);
+    let numbers =
+        |f: &dyn Fn(&MetricRow) -> Option<f64>| HistoryColumn::Numbers(rows.iter().map(f).collect());
+    vec![
+        ("t", numbers(&|r| Some(r.t))),
+        ("delta", numbers(&|r| r.delta)),
+        ("early_delta", numbers(&|r| r.early_delta)),
+        ("degree", numbers(&|r| r.degree.map(|d| d as f64))),
+        ("forecast_delta", numbers(&|r| r.forecast_delta)),
+        ("persistence_delta", numbers(&|r| r.persistence_delta)),
+        ("baseline_delta", numbers(&|r| r.baseline_delta)),
+        ("band_coverage", numbers(&|r| r.band_coverage)),
+        ("forecast_band_coverage", numbers(&|r| r.forecast_band_coverage)),
+        ("tracking_error_m", numbers(&|r| mean(&r.tracking_error))),
+        ("distribution_error_m", numbers(&|r| mean(&r.distribution_error))),
+        ("total_variation", numbers(&|r| r.total_variation)),
+        ("samples_in_windows", numbers(&|r| Some(r.samples_in_windows as f64))),
+        ("windows_full", HistoryColumn::Flags(rows.iter().map(|r| r.windows_full).collect())),
+        ("sample_offset_m", numbers(&|r| r.sample_offset)),
+        ("label_error_m", numbers(&|r| r.label_error)),
+    ]
+}
+
+/// The history as CSV: one row per tick, the columns of [`history_columns`]; a tick
+/// without a value leaves its cell empty. (Whole numbers print without a fraction,
+/// so `degree` and `samples_in_windows` read as integers.)
 pub fn history_csv(rows: &[MetricRow]) -> String {
-    let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v}"));
-    let mean = |v: &[f64]| {
-        if v.is_empty() {
-            String::new()
-        } else {
-            format!("{}", v.iter().map(|x| x.abs()).sum::<f64>() / v.len() as f64)
-        }
-    };
-    let mut out = String::from(
-        "t,delta,early_delta,degree,forecast_delta,persistence_delta,baseline_delta,band_coverage,\
-         forecast_band_coverage,tracking_error_m,distribution_error_m,total_variation,samples_in_windows,windows_full,\
-         sample_offset_m,label_error_m\n",
-    );
-    for r in rows {
-        let fields = [
-            format!("{}", r.t),
-            opt(r.delta),
-            opt(r.early_delta),
-            r.degree.map_or(String::new(), |d| d.to_string()),
-            opt(r.forecast_delta),
-            opt(r.persistence_delta),
-            opt(r.baseline_delta),
-            opt(r.band_coverage),
-            opt(r.forecast_band_coverage),
-            mean(&r.tracking_error),
-            mean(&r.distribution_error),
-            opt(r.total_variation),
-            r.samples_in_windows.to_string(),
-            r.windows_full.to_string(),
-            opt(r.sample_offset),
-            opt(r.label_error),
-        ];
-        out.push_str(&fields.join(","));
+    let columns = history_columns(rows);
+    let names: Vec<&str> = columns.iter().map(|(name, _)| *name).collect();
+    let mut out = names.join(",") + "\n";
+    for i in 0..rows.len() {
+        let cells: Vec<String> = columns
+            .iter()
+            .map(|(_, c)| match c {
+                HistoryColumn::Numbers(v) => v[i].map_or(String::new(), |x| format!("{x}")),
+                HistoryColumn::Flags(v) => v[i].to_string(),
+            })
+            .collect();
+        out.push_str(&cells.join(","));
         out.push('\n');
     }
     out

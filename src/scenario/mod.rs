@@ -13,6 +13,7 @@ mod boundary;
 mod estimator;
 mod faults;
 mod fleet;
+pub mod overrides;
 mod recording;
 mod sampling;
 mod sensing;

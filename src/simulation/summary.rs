@@ -68,6 +68,12 @@ pub struct Summary {
 }
 
 impl Summary {
+    /// The JSON that `run --summary` writes (pretty, with a final newline); Python's
+    /// `summary` dicts are parsed from it, so both carry the same numbers.
+    pub fn to_json(&self) -> serde_json::Result<String> {
+        Ok(serde_json::to_string_pretty(self)? + "\n")
+    }
+
     /// Human-readable lines for stdout.
     pub fn to_text(&self) -> String {
         let f = |s: &StatsSummary, scale: f64, unit: &str| match (s.mean, s.max, s.last) {

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{InputError, InputResult};
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, overrides};
 
 /// The plan as written into each sweep directory, so `merge` can check shards agree.
 pub const PLAN_FILE: &str = "sweep.toml";
@@ -47,8 +47,7 @@ impl Plan {
         }
         // A file that is not even TOML fails the whole sweep; a bad value in one
         // combination only fails that run (it becomes a row with its error).
-        toml::from_str::<toml::Table>(&text)
-            .map_err(|e| InputError::new(Some(scenario), None, format!("not valid TOML: {}", e.message())))?;
+        overrides::parse_table(&text, scenario)?;
         Ok(Self { scenario: scenario.to_path_buf(), robots, seeds, sets, shard, text })
     }
 
@@ -106,41 +105,17 @@ impl Plan {
     /// The scenario of one run: the file with the run's --set values, robots and seed.
     pub fn scenario_for(&self, spec: &RunSpec) -> InputResult<Scenario> {
         let path = &self.scenario;
-        let mut doc: toml::Table = toml::from_str(&self.text)
-            .map_err(|e| InputError::new(Some(path), None, format!("not valid TOML: {}", e.message())))?;
-        for (key, raw) in &spec.sets {
-            set_dotted(&mut doc, key, parse_value(raw))
-                .map_err(|m| InputError::new(Some(path), Some(key), m))?;
-        }
-        set_dotted(&mut doc, "fleet.robots", toml::Value::Integer(spec.robots))
+        let mut doc = overrides::parse_table(&self.text, path)?;
+        let sets: Vec<_> =
+            spec.sets.iter().map(|(k, raw)| (k.clone(), overrides::parse_value(raw))).collect();
+        overrides::apply_sets(&mut doc, path, &sets)?;
+        overrides::set_dotted(&mut doc, "fleet.robots", toml::Value::Integer(spec.robots))
             .map_err(|m| InputError::arg("--robots", m))?;
-        set_dotted(&mut doc, "seed", toml::Value::Integer(spec.seed as i64))
+        overrides::set_dotted(&mut doc, "seed", toml::Value::Integer(spec.seed as i64))
             .map_err(|m| InputError::arg("--seeds", m))?;
         let text = toml::to_string(&doc).map_err(|e| InputError::new(Some(path), None, e.to_string()))?;
         Scenario::from_toml(&text, path)
     }
-}
-
-/// A `--set` value: TOML if it parses as a value, else a plain string.
-fn parse_value(raw: &str) -> toml::Value {
-    toml::from_str::<toml::Table>(&format!("v = {raw}"))
-        .ok()
-        .and_then(|mut t| t.remove("v"))
-        .unwrap_or_else(|| toml::Value::String(raw.to_string()))
-}
-
-fn set_dotted(doc: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
-    let parts: Vec<&str> = key.split('.').collect();
-    if parts.iter().any(|p| p.is_empty()) {
-        return Err("use a dotted scenario key such as estimator.poly".into());
-    }
-    let mut table = doc;
-    for p in &parts[..parts.len() - 1] {
-        let entry = table.entry(p.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        table = entry.as_table_mut().ok_or_else(|| format!("`{p}` is not a section"))?;
-    }
-    table.insert(parts[parts.len() - 1].to_string(), value);
-    Ok(())
 }
 
 /// `3,5,7,9` → [3, 5, 7, 9].
