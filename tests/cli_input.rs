@@ -165,6 +165,36 @@ fn impossible_overrides_are_rejected() {
 }
 
 #[test]
+fn run_set_changes_a_key_and_checks_it_as_the_file_would() {
+    let path = common::repo().join("scenarios/paper-analytic.toml");
+    let dir = common::tempdir("run-set");
+    let summary = dir.join("summary.json");
+    let out = bin()
+        .arg("run")
+        .arg(&path)
+        .args(["--set", "estimator.forecast_model=polynomial", "--duration", "30", "--quiet", "--summary"])
+        .arg(&summary)
+        .arg("--rrd")
+        .arg(dir.join("a.rrd"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    assert_eq!(json["forecast_model"], "polynomial");
+
+    let run = |set: &str| bin().arg("run").arg(&path).args(["--set", set, "--quiet"]).output().unwrap();
+    let out = run("estimator.poly=9");
+    assert_one_clear_line(&String::from_utf8_lossy(&out.stderr), &path, "estimator.poly");
+    let out = run("estimator.polyy=1");
+    assert_one_clear_line(&String::from_utf8_lossy(&out.stderr), &path, "unknown field `polyy`");
+    let err = String::from_utf8_lossy(&run("estimator.poly=0,1").stderr).to_string();
+    assert_eq!(
+        err.trim(),
+        "error: --set: run takes one value per key (got `estimator.poly=0,1`); a sweep takes key=v1,v2"
+    );
+}
+
+#[test]
 fn fit_command_reads_samples_and_reports_bad_lines() {
     let dir = common::tempdir("fit");
     // A circle of radius 3 + 0.1 t, sampled at many (t, s).
