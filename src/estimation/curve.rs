@@ -183,11 +183,6 @@ impl CurveFit {
             .collect()
     }
 
-    /// The predictive σ at the K points of [`CurveFit::curve`], s = j/K.
-    pub fn predictive_sigmas(&self, t: f64, k: usize) -> Vec<f64> {
-        (0..k).map(|j| self.predictive_sigma(t, j as f64 / k as f64)).collect()
-    }
-
     /// K points with their predictive σ.
     pub fn curve_with_sigma(&self, t: f64, k: usize) -> Vec<(DVec2, f64)> {
         self.curve(t, k).into_iter().zip(self.predictive_sigmas(t, k)).collect()
