@@ -14,7 +14,7 @@ use std::path::Path;
 use super::BoundaryField;
 use super::contour::Contour;
 use crate::error::{InputError, InputResult, csv_header};
-use crate::geometry::DVec2;
+use crate::geometry::{DVec2, is_simple, signed_area};
 
 /// One recorded contour at one time.
 #[derive(Debug, Clone)]
@@ -97,8 +97,27 @@ pub fn parse_frames(reader: impl std::io::Read, path: &Path) -> InputResult<Vec<
                 format!("each frame needs at least 3 vertices (got {})", f.vertices.len()),
             ));
         }
+        check_outline(&f.vertices).map_err(|why| InputError::in_file(path, format!("frame t = {}", f.t), why))?;
     }
     Ok(frames)
+}
+
+/// A frame must outline a region: some area (not collinear or repeated points), and
+/// no edge crossing another (inside and outside would mean nothing there).
+fn check_outline(vertices: &[DVec2]) -> Result<(), String> {
+    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+    for &v in vertices {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    let extent = (hi - lo).max_element();
+    if !(signed_area(vertices).abs() > 1e-9 * extent * extent) {
+        return Err("the contour encloses no area (its vertices are collinear or repeated)".into());
+    }
+    if !is_simple(vertices) {
+        return Err("the contour crosses itself; each frame must be a simple closed polygon".into());
+    }
+    Ok(())
 }
 
 /// Points used for the polygon between frames (frames with few vertices are resampled).
