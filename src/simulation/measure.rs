@@ -157,7 +157,8 @@ impl MetricsStage {
         }
         let due = self.take_due_forecast(input.tick);
         // The polygons this tick scores, all against the same truth: δ is most of the
-        // metrics' time, and the scores are independent, so they run in parallel.
+        // metrics' time, and the scores are independent, so they run in parallel. The
+        // results are read back below in this order (and the bands' likewise).
         let scored: Vec<&[DVec2]> = [
             estimate.map(|e| e.curve.as_slice()),
             estimation.baseline(),
