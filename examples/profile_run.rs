@@ -27,7 +27,9 @@ fn main() {
     let rrd = std::env::temp_dir().join("profile_run.rrd");
     let fastest = |sinks: Sinks| -> RunOutput {
         (0..repeats.max(1))
-            .map(|_| runner::run(&s, &RunOptions { sinks: sinks.clone(), ..Default::default() }).expect("run"))
+            .map(|_| {
+                runner::run(&s, &RunOptions { sinks: sinks.clone(), ..Default::default() }).expect("run")
+            })
             .min_by(|a, b| a.summary.wall_s.total_cmp(&b.summary.wall_s))
             .expect("at least one run")
     };
@@ -48,5 +50,9 @@ fn main() {
         );
     }
     let size = std::fs::metadata(&rrd).map_or(0, |m| m.len());
-    println!("recording: {:.1} MB, +{:.0} % wall time", size as f64 / 1e6, 100.0 * (recorded.summary.wall_s / plain.summary.wall_s - 1.0));
+    println!(
+        "recording: {:.1} MB, +{:.0} % wall time",
+        size as f64 / 1e6,
+        100.0 * (recorded.summary.wall_s / plain.summary.wall_s - 1.0)
+    );
 }

@@ -18,8 +18,14 @@ use boundary_fleet::scenario::Scenario;
 use boundary_fleet::simulation::Simulation;
 use proptest::prelude::*;
 
-const SCENARIOS: [&str; 6] =
-    ["paper-analytic", "paper-analytic-boats", "advected-dye", "fault-dropout", "recorded-dye", "large-fleet"];
+const SCENARIOS: [&str; 6] = [
+    "paper-analytic",
+    "paper-analytic-boats",
+    "advected-dye",
+    "fault-dropout",
+    "recorded-dye",
+    "large-fleet",
+];
 const MANEUVERS: [&str; 3] = ["otter-speed-step", "otter-turning", "otter-zigzag-20-20"];
 /// Steps a run that loads is taken through.
 const STEPS: usize = 300;
@@ -168,7 +174,10 @@ fn coordinate() -> impl Strategy<Value = String> {
 /// with a handful of vertices (maybe too few, repeated, collinear or crossing).
 fn contour_csv() -> impl Strategy<Value = String> {
     let vertex = (coordinate(), coordinate());
-    let frame = (prop_oneof![(0u32..4).prop_map(|t| t.to_string()), Just("nan".to_string())], prop::collection::vec(vertex, 0..10));
+    let frame = (
+        prop_oneof![(0u32..4).prop_map(|t| t.to_string()), Just("nan".to_string())],
+        prop::collection::vec(vertex, 0..10),
+    );
     (prop::collection::vec(frame, 0..4), any::<bool>()).prop_map(|(frames, header)| {
         let mut csv = if header { "t,x,y\n".to_string() } else { String::new() };
         for (t, vertices) in frames {
@@ -288,9 +297,15 @@ proptest! {
 fn degenerate_contours_give_a_clear_error() {
     for (what, csv) in [
         ("bow tie", "t,x,y\n0,0,0\n0,0.1,0.1\n0,0.1,0\n0,0,0.1\n1,0,0\n1,0.1,0.1\n1,0.1,0\n1,0,0.1\n"),
-        ("one point", "t,x,y\n0,0.05,0.05\n0,0.05,0.05\n0,0.05,0.05\n1,0.05,0.05\n1,0.05,0.05\n1,0.05,0.05\n"),
+        (
+            "one point",
+            "t,x,y\n0,0.05,0.05\n0,0.05,0.05\n0,0.05,0.05\n1,0.05,0.05\n1,0.05,0.05\n1,0.05,0.05\n",
+        ),
         ("flat", "t,x,y\n0,0,0\n0,0.05,0\n0,0.1,0\n1,0,0\n1,0.05,0\n1,0.1,0\n"),
-        ("time twice", "t,x,y\n0,0,0\n0,0.1,0\n0,0.1,0.1\n1,0,0\n1,0.1,0\n1,0.1,0.1\n0,0,0\n0,0.1,0\n0,0.1,0.1\n"),
+        (
+            "time twice",
+            "t,x,y\n0,0,0\n0,0.1,0\n0,0.1,0.1\n1,0,0\n1,0.1,0\n1,0.1,0.1\n0,0,0\n0,0.1,0\n0,0.1,0.1\n",
+        ),
     ] {
         let contour = temp_file("csv");
         std::fs::write(&contour, csv).unwrap();

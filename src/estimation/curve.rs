@@ -140,18 +140,17 @@ impl CurveFit {
             .collect()
     }
 
-    /// The band's σ at (t, s): where the boundary itself may be, not only the fitted
-    /// mean. `scatter` is the samples' spread about the curve, across it (the part
-    /// the model cannot represent); the band adds the fit's own uncertainty,
-    /// σ √(hᵀP⁻¹h).
-    pub fn band_sigma(&self, t: f64, s: f64, scatter: f64) -> f64 {
-        scatter.hypot(self.predictive_sigma(t, s))
+    /// The band's σ at the K points s = j/K of the curve at t: where the boundary
+    /// itself may be, not only the fitted mean. `scatter` is the samples' spread
+    /// about the curve, across it (the part the model cannot represent); the band
+    /// adds the fit's own uncertainty, σ √(hᵀP⁻¹h).
+    pub fn band_sigmas(&self, t: f64, k: usize, scatter: f64) -> Vec<f64> {
+        self.predictive_sigmas(t, k).into_iter().map(|sigma| scatter.hypot(sigma)).collect()
     }
 
-    /// K points with the band's σ (see [`CurveFit::band_sigma`]).
+    /// K points with the band's σ (see [`CurveFit::band_sigmas`]).
     pub fn curve_with_band(&self, t: f64, k: usize, scatter: f64) -> Vec<(DVec2, f64)> {
-        let pts = self.curve(t, k);
-        pts.into_iter().zip(self.predictive_sigmas(t, k)).map(|(p, sigma)| (p, scatter.hypot(sigma))).collect()
+        self.curve(t, k).into_iter().zip(self.band_sigmas(t, k, scatter)).collect()
     }
 
     /// RMS distance of the samples from the curve, across it: each residual's

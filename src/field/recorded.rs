@@ -97,7 +97,8 @@ pub fn parse_frames(reader: impl std::io::Read, path: &Path) -> InputResult<Vec<
                 format!("each frame needs at least 3 vertices (got {})", f.vertices.len()),
             ));
         }
-        check_outline(&f.vertices).map_err(|why| InputError::in_file(path, format!("frame t = {}", f.t), why))?;
+        check_outline(&f.vertices)
+            .map_err(|why| InputError::in_file(path, format!("frame t = {}", f.t), why))?;
     }
     Ok(frames)
 }
@@ -111,7 +112,7 @@ fn check_outline(vertices: &[DVec2]) -> Result<(), String> {
         hi = hi.max(v);
     }
     let extent = (hi - lo).max_element();
-    if !(signed_area(vertices).abs() > 1e-9 * extent * extent) {
+    if signed_area(vertices).abs() <= 1e-9 * extent * extent {
         return Err("the contour encloses no area (its vertices are collinear or repeated)".into());
     }
     if !is_simple(vertices) {

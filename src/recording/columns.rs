@@ -117,12 +117,14 @@ impl Rows {
         let parts: Vec<(Option<SerializedComponentBatch>, Vec<usize>)> = match kind {
             Kind::Strips => {
                 let (strips, lengths) = self.geometry.take();
-                let a = LineStrips2D::update_fields().with_strips(strips).with_colors(colors).with_radii(radii);
+                let a =
+                    LineStrips2D::update_fields().with_strips(strips).with_colors(colors).with_radii(radii);
                 vec![(a.strips, lengths), (a.colors, color_lengths), (a.radii, radii_lengths)]
             }
             Kind::Points => {
                 let (positions, lengths) = self.points.take();
-                let a = Points2D::update_fields().with_positions(positions).with_colors(colors).with_radii(radii);
+                let a =
+                    Points2D::update_fields().with_positions(positions).with_colors(colors).with_radii(radii);
                 vec![(a.positions, lengths), (a.colors, color_lengths), (a.radii, radii_lengths)]
             }
             Kind::Arrows => {
@@ -236,8 +238,11 @@ mod tests {
             rows.log("s", &LineStrips2D::new(strips.clone()).with_colors(colors).with_radii(radii)).unwrap();
             rows.log("p", &Points2D::new(points.clone()).with_colors(point_colors.clone()).with_radii(radii))
                 .unwrap();
-            rows.log("a", &Arrows2D::from_vectors(vectors.clone()).with_origins(origins.clone()).with_colors(colors))
-                .unwrap();
+            rows.log(
+                "a",
+                &Arrows2D::from_vectors(vectors.clone()).with_origins(origins.clone()).with_colors(colors),
+            )
+            .unwrap();
             rows.log("x", &Scalars::single(0.25 * k as f64)).unwrap();
             buffer.push("s", t, Drawing::Strips { strips, colors: &colors, radii: &radii });
             buffer.push("p", t, Drawing::Points { positions: points, colors: point_colors, radii: &radii });

@@ -4,8 +4,8 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 use re_log_encoding::DecoderApp;
-use rerun::external::re_log_types::LogMsg;
 use rerun::external::arrow::array::Array;
+use rerun::external::re_log_types::LogMsg;
 use rerun::log::Chunk;
 
 use super::entities;

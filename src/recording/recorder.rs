@@ -191,7 +191,8 @@ impl Recorder {
     pub fn set_time(&mut self, t: f64) -> RecordResult<()> {
         self.time = t;
         self.rec.set_duration_secs(ent::TIMELINE, t);
-        let due = t - self.flushed_at >= FLUSH_EVERY_S || (self.live && self.flushed_wall.elapsed() >= LIVE_FLUSH);
+        let due =
+            t - self.flushed_at >= FLUSH_EVERY_S || (self.live && self.flushed_wall.elapsed() >= LIVE_FLUSH);
         if due { self.flush() } else { Ok(()) }
     }
 
@@ -215,7 +216,10 @@ impl Recorder {
 
     pub fn true_boundary(&mut self, poly: &[DVec2]) {
         let (colors, radii) = ([Color::from_rgb(235, 235, 235)], [Radius::new_ui_points(1.5)]);
-        self.draw(ent::TRUE_BOUNDARY, Drawing::Strips { strips: vec![closed(poly)], colors: &colors, radii: &radii });
+        self.draw(
+            ent::TRUE_BOUNDARY,
+            Drawing::Strips { strips: vec![closed(poly)], colors: &colors, radii: &radii },
+        );
     }
 
     /// The fitted curve and its ±2σ band (two thin strips).
@@ -241,7 +245,10 @@ impl Recorder {
 
     pub fn baseline(&mut self, pts: &[DVec2]) {
         let (colors, radii) = ([Color::from_rgb(230, 150, 20)], [Radius::new_ui_points(1.0)]);
-        self.draw(ent::BASELINE, Drawing::Strips { strips: vec![closed(pts)], colors: &colors, radii: &radii });
+        self.draw(
+            ent::BASELINE,
+            Drawing::Strips { strips: vec![closed(pts)], colors: &colors, radii: &radii },
+        );
     }
 
     pub fn samples(&mut self, samples: &[(usize, DVec2)]) {
@@ -261,7 +268,10 @@ impl Recorder {
                 [body(-hl, -hw), body(0.6 * hl, -hw), body(hl, 0.0), body(0.6 * hl, hw), body(-hl, hw)];
             let path = ent::boat(i);
             let outline = [Radius::new_ui_points(1.5)];
-            self.draw(&path, Drawing::Strips { strips: vec![closed(&hull)], colors: &[color], radii: &outline });
+            self.draw(
+                &path,
+                Drawing::Strips { strips: vec![closed(&hull)], colors: &[color], radii: &outline },
+            );
             // Heading arrow (hull length ahead) and thrust arrows (length ∝ thrust),
             // in the same rows as the outline.
             let fwd = DVec2::new(c, s);
@@ -272,10 +282,13 @@ impl Recorder {
                 vectors.push(fwd * (frac * 1.5 * b.length));
             }
             let colors = [color, Color::from_rgb(220, 60, 60), Color::from_rgb(60, 180, 60)];
-            self.draw(&path, Drawing::Arrows { vectors: xy(&vectors), origins: xy(&origins), colors: &colors, radii: &[] });
-            let trail = (robot_color_alpha(i, 120), [Radius::new_ui_points(0.75)]);
+            self.draw(
+                &path,
+                Drawing::Arrows { vectors: xy(&vectors), origins: xy(&origins), colors: &colors, radii: &[] },
+            );
+            let (faded, thin) = (robot_color_alpha(i, 120), [Radius::new_ui_points(0.75)]);
             let strips = vec![xy(&b.path)];
-            self.draw(&ent::boat_path(i), Drawing::Strips { strips, colors: &[trail.0], radii: &trail.1 });
+            self.draw(&ent::boat_path(i), Drawing::Strips { strips, colors: &[faded], radii: &thin });
             let strips = vec![xy(&b.piecewise)];
             let radii = [Radius::new_ui_points(3.0)];
             self.draw(&ent::piecewise(i), Drawing::Strips { strips, colors: &[color], radii: &radii });
@@ -289,7 +302,8 @@ impl Recorder {
     pub fn flow(&mut self, arrows: &[(DVec2, DVec2)]) {
         let origins: Vec<DVec2> = arrows.iter().map(|a| a.0).collect();
         let vectors: Vec<DVec2> = arrows.iter().map(|a| a.1).collect();
-        let (colors, radii) = ([Color::from_unmultiplied_rgba(90, 160, 220, 70)], [Radius::new_ui_points(0.5)]);
+        let (colors, radii) =
+            ([Color::from_unmultiplied_rgba(90, 160, 220, 70)], [Radius::new_ui_points(0.5)]);
         self.draw(
             ent::FLOW,
             Drawing::Arrows { vectors: xy(&vectors), origins: xy(&origins), colors: &colors, radii: &radii },

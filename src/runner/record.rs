@@ -76,9 +76,10 @@ impl RecordingObserver {
 impl Observer for RecordingObserver {
     fn on_event(&mut self, _sim: &Simulation, event: &Event) -> Result<(), RunError> {
         match &mut self.recorder {
-            Some(rec) if event.t >= self.start => {
-                rec.set_time(event.t).and_then(|_| rec.event(&event.text, event.warning)).map_err(RunError::Recording)
-            }
+            Some(rec) if event.t >= self.start => rec
+                .set_time(event.t)
+                .and_then(|_| rec.event(&event.text, event.warning))
+                .map_err(RunError::Recording),
             _ => Ok(()),
         }
     }

@@ -255,8 +255,7 @@ impl EstimationStage {
             .filter_map(|d| {
                 let fit = self.estimator.solve(info, d).ok()?;
                 let scatter = fit.normal_scatter(self.estimator.samples(ring));
-                let width: f64 =
-                    fit.predictive_sigmas(t, PROBES).into_iter().map(|sigma| scatter.hypot(sigma)).sum();
+                let width: f64 = fit.band_sigmas(t, PROBES, scatter).into_iter().sum();
                 Some((width, fit, d, scatter))
             })
             .min_by(|a, b| a.0.total_cmp(&b.0))

@@ -182,7 +182,8 @@ impl MetricsStage {
             },
             || {
                 let contour = (!bands.is_empty()).then(|| Contour::new(input.truth.to_vec()));
-                let coverage = |b: &&[(DVec2, f64)]| band_coverage(b, contour.as_ref().expect("built for bands"));
+                let coverage =
+                    |b: &&[(DVec2, f64)]| band_coverage(b, contour.as_ref().expect("built for bands"));
                 bands.iter().map(coverage).collect::<Vec<_>>().into_iter()
             },
         );
@@ -218,7 +219,8 @@ impl MetricsStage {
             self.stats.forecast_delta.push(f);
             self.stats.persistence_delta.push(h);
             self.stats.forecast_band_coverage.push(c);
-            (row.forecast_delta, row.persistence_delta, row.forecast_band_coverage) = (Some(f), Some(h), Some(c));
+            (row.forecast_delta, row.persistence_delta, row.forecast_band_coverage) =
+                (Some(f), Some(h), Some(c));
         }
         self.last_row.insert(row)
     }
