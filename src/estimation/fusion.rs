@@ -16,6 +16,7 @@ use super::information::Information;
 use super::window::RobotWindow;
 use super::{FitError, Sample};
 use crate::comms::RingNetwork;
+use crate::scenario::WireFormat;
 
 pub struct FleetEstimator {
     windows: Vec<RobotWindow>,
@@ -57,32 +58,41 @@ impl FleetEstimator {
         }
     }
 
-    /// Fuse around the ring starting at `requester`: the pair of the union of the windows.
-    pub fn fused(&mut self, t: f64, requester: usize, ring: &mut RingNetwork) -> Information {
+    /// Fuse around the ring starting at `requester` at `t`: the pair of the union of
+    /// the windows, in the basis it was summed in, and when it is back at the
+    /// requester (`None`: a hop dropped it).
+    pub fn fused(
+        &mut self,
+        t: f64,
+        requester: usize,
+        ring: &mut RingNetwork,
+        wire: WireFormat,
+    ) -> (FusedPair, Option<f64>) {
         self.follow_clock(t);
-        fuse(requester, ring, |r| self.windows[r].information(), self.basis.dim())
+        let (info, back) = fuse(requester, ring, |r| self.windows[r].information(), self.basis.dim(), t, wire);
+        (FusedPair { info, basis: self.basis }, back)
     }
 
     /// Solve a fused pair with time degree `degree` ≤ N, from its leading block.
     /// A lowered degree is for early data: it is refused if it would need the ridge.
-    pub fn solve(&self, info: &Information, degree: usize) -> Result<CurveFit, FitError> {
-        let basis = Basis { poly: degree.min(self.basis.poly), ..self.basis };
-        if basis.poly == self.basis.poly {
-            info.solve(&basis)
+    pub fn solve(&self, pair: &FusedPair, degree: usize) -> Result<CurveFit, FitError> {
+        let basis = Basis { poly: degree.min(pair.basis.poly), ..pair.basis };
+        if basis.poly == pair.basis.poly {
+            pair.info.solve(&basis)
         } else {
-            info.leading(basis.dim()).solve_well_posed(&basis)
+            pair.info.leading(basis.dim()).solve_well_posed(&basis)
         }
     }
 
-    /// Fuse and solve the full model.
+    /// Fuse and solve the full model, on an ideal network.
     pub fn estimate(
         &mut self,
         t: f64,
         requester: usize,
         ring: &mut RingNetwork,
     ) -> Result<CurveFit, FitError> {
-        let info = self.fused(t, requester, ring);
-        self.solve(&info, self.basis.poly)
+        let (pair, _) = self.fused(t, requester, ring, WireFormat::F64);
+        self.solve(&pair, self.basis.poly)
     }
 
     /// Samples of the robots still in the ring.
@@ -91,24 +101,44 @@ impl FleetEstimator {
     }
 }
 
-/// Pass the running sum from `requester` backwards around the ring and home again.
+/// A fused pair and the time basis its robots summed it in (the basis moves on
+/// while a pass is on its way; a fit from it must use the one it was made in).
+#[derive(Debug, Clone)]
+pub struct FusedPair {
+    pub info: Information,
+    pub basis: Basis,
+}
+
+/// Pass the running sum from `requester` backwards around the ring and home again,
+/// starting at `t`. Returns the sum and when it is home (`None`: a hop dropped it).
+///
+/// Each robot adds the pair it has when the pass starts: a real one would add the
+/// pair it has when the sum reaches it, a little newer. In f32 the sum is rounded
+/// as it goes on the wire, at every hop.
 pub fn fuse<'a>(
     requester: usize,
     ring: &mut RingNetwork,
     info_of: impl Fn(usize) -> &'a Information,
     dim: usize,
-) -> Information {
-    let bytes = Information::message_bytes(dim);
+    t: f64,
+    wire: WireFormat,
+) -> (Information, Option<f64>) {
+    let bytes = Information::message_bytes(dim, wire);
     let mut sum = info_of(requester).clone();
     let mut at = requester;
+    let mut arrives = Some(t);
+    let mut hop = |ring: &mut RingNetwork, from: usize, to: usize, sum: &mut Information| {
+        sum.put_on_wire(wire);
+        arrives = arrives.and_then(|when| ring.send(from, to, bytes, when));
+    };
     for _ in 1..ring.len() {
         let next = ring.predecessor(at);
-        ring.send(at, next, bytes);
+        hop(ring, at, next, &mut sum);
         sum.accumulate(info_of(next));
         at = next;
     }
     if ring.len() > 1 {
-        ring.send(at, requester, bytes);
+        hop(ring, at, requester, &mut sum);
     }
-    sum
+    (sum, arrives)
 }

@@ -11,6 +11,7 @@ use super::basis::Basis;
 use super::curve::{CurveFit, Spread};
 use super::{FitError, Sample};
 use crate::geometry::DVec2;
+use crate::scenario::WireFormat;
 
 /// Relative ridge added to P when it is numerically singular: 1e-10 · trace(P)/D.
 /// Tiny enough not to move a well-posed fit, large enough to keep a degenerate one finite.
@@ -102,9 +103,25 @@ impl Information {
         }
     }
 
-    /// Bytes of one ring message carrying this pair: the upper triangle of P, q, Σ|y|² and the count.
-    pub fn message_bytes(dim: usize) -> usize {
-        (dim * (dim + 1) / 2 + 2 * dim + 2) * std::mem::size_of::<f64>()
+    /// Bytes of one ring message carrying a pair of dimension `dim`: the upper
+    /// triangle of the symmetric P (all a solve needs), q, Σ|y|² and the count, each
+    /// a number of the wire's size. D = 63: 17 152 bytes in f64, 8 576 in f32.
+    pub fn message_bytes(dim: usize, wire: WireFormat) -> usize {
+        let size = match wire {
+            WireFormat::F64 => 8,
+            WireFormat::F32 => 4,
+        };
+        (dim * (dim + 1) / 2 + 2 * dim + 2) * size
+    }
+
+    /// The pair as the next robot receives it: in f32, every number rounded to f32.
+    pub fn put_on_wire(&mut self, wire: WireFormat) {
+        if wire == WireFormat::F32 {
+            let round = |x: &mut f64| *x = *x as f32 as f64;
+            self.p.iter_mut().for_each(round);
+            self.q.iter_mut().for_each(round);
+            round(&mut self.yy);
+        }
     }
 
     /// Factor P, adding the documented tiny ridge if it is numerically singular.

@@ -29,6 +29,10 @@ pub fn default_layout() -> Blueprint {
             TimeSeriesView::new("samples against the truth: offset, label error (m)")
                 .with_contents(["/metrics/sample_offset", "/metrics/label_error"]),
         ),
+        ContainerLike::from(
+            TimeSeriesView::new("ring: estimate age (s), busiest link (bytes/s)")
+                .with_contents(["/metrics/estimate_age", "/metrics/ring_bytes_per_s"]),
+        ),
         ContainerLike::from(TextLogView::new("events").with_origin("/events")),
     ]);
     Blueprint::new(

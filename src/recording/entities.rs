@@ -24,6 +24,8 @@
 //!   total_variation             e(t), eq. 21, m/s
 //!   sample_offset               the latest samples' mean distance to the true boundary, m
 //!   label_error                 RMS error of their labels s against the true arc length, m
+//!   estimate_age                seconds since the fusion pass behind the estimate set off
+//!   ring_bytes_per_s            bytes the busiest ring link carried in the last second
 //! events                        text log: enclosed, robot dropped, messages resent, faults
 //! ```
 
@@ -45,6 +47,8 @@ pub const BASELINE_DELTA: &str = "metrics/baseline_delta";
 pub const TOTAL_VARIATION: &str = "metrics/total_variation";
 pub const SAMPLE_OFFSET: &str = "metrics/sample_offset";
 pub const LABEL_ERROR: &str = "metrics/label_error";
+pub const ESTIMATE_AGE: &str = "metrics/estimate_age";
+pub const RING_BYTES_PER_S: &str = "metrics/ring_bytes_per_s";
 pub const EVENTS: &str = "events";
 
 pub fn boat(i: usize) -> String {

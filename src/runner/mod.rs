@@ -126,6 +126,8 @@ pub fn history_columns(rows: &[MetricRow]) -> Vec<(&'static str, HistoryColumn)>
         ("windows_full", HistoryColumn::Flags(rows.iter().map(|r| r.windows_full).collect())),
         ("sample_offset_m", numbers(&|r| r.sample_offset)),
         ("label_error_m", numbers(&|r| r.label_error)),
+        ("estimate_age_s", numbers(&|r| r.estimate_age)),
+        ("ring_bytes_per_s", numbers(&|r| Some(r.ring_bytes_per_s))),
     ]
 }
 

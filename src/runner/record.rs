@@ -63,6 +63,8 @@ impl RecordingObserver {
                 (ent::TOTAL_VARIATION, row.total_variation),
                 (ent::SAMPLE_OFFSET, row.sample_offset),
                 (ent::LABEL_ERROR, row.label_error),
+                (ent::ESTIMATE_AGE, row.estimate_age),
+                (ent::RING_BYTES_PER_S, Some(row.ring_bytes_per_s)),
             ] {
                 if let Some(v) = value {
                     rec.scalar(path, v);

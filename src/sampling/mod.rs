@@ -17,9 +17,14 @@
 //!   real fleet would use the previous period's sum, here the current one is used
 //!   (the two differ by one period of motion).
 //!
-//! All of a period's messages are delivered within that period (the ring's latency
-//! is not modelled), so every sample offered after enclosure gets its s in the
-//! period it is taken, whatever n.
+//! On the ideal network every message arrives when it is sent, so every sample
+//! offered after enclosure gets its s in the period it is taken, whatever n. On a
+//! real one ([`RingNetwork`]'s links) two of the exchanges take the time they
+//! take: the enclosing flag must come home before the boundary counts as
+//! enclosed, and a sample waits for the label token (and is lost if the token is)
+//! before it goes to the estimator: see [`CooperativeSampler::ready_times`]. The
+//! sample-and-ż and (ℓ_i, s) exchanges with neighbours are counted but used at
+//! once, as the labels they feed are what the token carries.
 //!
 //! After the initial parameterization, eq. 5 is re-applied every period on the
 //! current piecewise boundary, anchored at the leader (see
@@ -83,6 +88,10 @@ struct RobotSampler {
 
 pub struct CooperativeSampler {
     robots: Vec<RobotSampler>,
+    /// When each sample of the last step's output reaches the estimator (`None`: its token was lost).
+    ready: Vec<Option<f64>>,
+    /// Enclosing flags on their way round: (all closed when sent, when home).
+    flags: Vec<(bool, Option<f64>)>,
     cut_radius: f64,
     /// Whether ż is the boundary's measured velocity (not just a direction), so that
     /// cuts may reach as far as the boundary has drifted ([`cut::find_cut_drifting`]).
@@ -103,6 +112,8 @@ impl CooperativeSampler {
         };
         Self {
             robots: vec![r; robots],
+            ready: Vec::new(),
+            flags: Vec::new(),
             cut_radius,
             measured_zdot: false,
             enclosed_at: None,
@@ -142,9 +153,33 @@ impl CooperativeSampler {
         self.robots[robot].path.iter().map(|p| p.p)
     }
 
-    /// One sample period. Returns the samples that now carry an s, for the estimator.
+    /// When each sample of the last [`CooperativeSampler::step`]'s output has its
+    /// label where the estimator is (the requester of the fusion pass uses it only
+    /// then); `None` if the label token carrying it was dropped.
+    pub fn ready_times(&self) -> &[Option<f64>] {
+        &self.ready
+    }
+
+    /// One sample period at `now`. Returns the samples that now carry an s, for the
+    /// estimator; [`CooperativeSampler::ready_times`] says when each gets there.
     pub fn step(
         &mut self,
+        now: f64,
+        observations: &[Option<Observation>],
+        ring: &mut RingNetwork,
+        events: &mut Vec<SamplingEvent>,
+    ) -> Vec<(usize, Sample)> {
+        self.ready.clear();
+        let out = self.step_inner(now, observations, ring, events);
+        if self.ready.len() != out.len() {
+            self.ready.resize(out.len(), Some(now));
+        }
+        out
+    }
+
+    fn step_inner(
+        &mut self,
+        now: f64,
         observations: &[Option<Observation>],
         ring: &mut RingNetwork,
         events: &mut Vec<SamplingEvent>,
@@ -169,7 +204,7 @@ impl CooperativeSampler {
                 }
                 r.latest = Some(obs);
                 new_points.push(i);
-                ring.send(i, ring.successor(i), FORWARD_BYTES);
+                ring.send(i, ring.successor(i), FORWARD_BYTES, now);
             }
         }
         if members.len() < 2 {
@@ -190,15 +225,22 @@ impl CooperativeSampler {
         }
 
         if self.enclosed_at.is_none() {
-            // The AND token goes once round the ring.
-            circulate(ring, members[0], FLAG_BYTES);
-            if !members.iter().all(|&i| self.robots[i].closed) {
+            // The AND token goes once round the ring; the fleet has enclosed the
+            // boundary when one that left with every cut made is home, and every cut
+            // still is.
+            let all_closed = members.iter().all(|&i| self.robots[i].closed);
+            let home = circulate(ring, members[0], FLAG_BYTES, now);
+            self.flags.push((all_closed, home));
+            let came_home = self.flags.iter().any(|&(closed, home)| closed && home.is_some_and(|h| h <= now));
+            self.flags.retain(|&(_, home)| home.is_some_and(|h| h > now));
+            if !(all_closed && came_home) {
                 return Vec::new();
             }
+            self.flags.clear();
             let t = members.iter().filter_map(|&i| self.robots[i].latest).map(|o| o.t).fold(0.0, f64::max);
             self.enclosed_at = Some(t);
             events.push(SamplingEvent::Enclosed { t });
-            return self.initial_parameterization(&members, &cuts, ring);
+            return self.initial_parameterization(now, &members, &cuts, ring);
         }
 
         for (i, cut) in &cuts {
@@ -214,11 +256,11 @@ impl CooperativeSampler {
         }
         for &i in &members {
             let pred = ring.predecessor(i);
-            ring.send(i, pred, BACKWARD_BYTES);
+            ring.send(i, pred, BACKWARD_BYTES, now);
             self.robots[pred].successor_length = self.robots[i].length;
         }
         self.total_length = members.iter().map(|&i| self.robots[i].length).sum();
-        self.label_from_leader(&members, &new_points, ring)
+        self.label_from_leader(now, &members, &new_points, ring)
     }
 
     /// Eq. 5 re-applied every period, anchored at the leader (the last robot).
@@ -231,6 +273,7 @@ impl CooperativeSampler {
     /// boundary and cannot drift apart; only the common origin moves, slowly.
     fn label_from_leader(
         &mut self,
+        now: f64,
         members: &[usize],
         new_points: &[usize],
         ring: &mut RingNetwork,
@@ -256,6 +299,7 @@ impl CooperativeSampler {
             });
             if let Some(sample) = self.advance_by_arc(leader, place) {
                 out.push((leader, sample));
+                self.ready.push(Some(now));
             }
         }
         let s_leader = self.robots[leader].path.back().map_or(f64::NAN, |p| p.s);
@@ -263,8 +307,9 @@ impl CooperativeSampler {
             return out;
         }
         let mut cumulative = 0.0;
+        let mut token = Some(now);
         for &i in members.iter().take(members.len() - 1) {
-            ring.send(ring.predecessor(i), i, LABEL_TOKEN_BYTES);
+            token = token.and_then(|at| ring.send(ring.predecessor(i), i, LABEL_TOKEN_BYTES, at));
             cumulative += self.robots[i].length;
             if !new_points.contains(&i) {
                 continue;
@@ -272,6 +317,7 @@ impl CooperativeSampler {
             let place = s_leader + cumulative / total;
             if let Some(sample) = self.advance_by_arc(i, Some(place)) {
                 out.push((i, sample));
+                self.ready.push(token);
             }
         }
         out
@@ -364,6 +410,7 @@ impl CooperativeSampler {
     /// Cut every path, collect P'_i at the leader, assign s by eq. 5.
     fn initial_parameterization(
         &mut self,
+        now: f64,
         members: &[usize],
         cuts: &[(usize, Option<cut::Cut>)],
         ring: &mut RingNetwork,
@@ -379,14 +426,17 @@ impl CooperativeSampler {
         let leader = *members.last().expect("ring has members");
         let mut at = leader;
         let mut carried = 0;
+        let mut when = Some(now);
         for _ in 0..members.len() {
             let next = ring.predecessor(at);
             carried += self.robots[at].path.len() * POINT_BYTES;
-            ring.send(at, next, carried);
+            when = when.and_then(|t| ring.send(at, next, carried, t));
             at = next;
         }
-        circulate(ring, leader, members.len() * SUM_BYTES);
-        self.label_initial(members)
+        let shared = when.and_then(|t| circulate(ring, leader, members.len() * SUM_BYTES, t));
+        let out = self.label_initial(members);
+        self.ready = vec![shared; out.len()];
+        out
     }
 
     /// Eq. 5: s_ij = (Σ_{l<i} ℓ_l + arc length to sample j along P'_i) / ℓ.
@@ -420,12 +470,15 @@ impl CooperativeSampler {
     }
 }
 
-/// A token once round the ring from `start`: n messages.
-fn circulate(ring: &mut RingNetwork, start: usize, bytes: usize) {
+/// A token once round the ring from `start` at `t`: n messages. Returns when it is
+/// home, or `None` if a hop dropped it.
+fn circulate(ring: &mut RingNetwork, start: usize, bytes: usize, t: f64) -> Option<f64> {
     let mut at = start;
+    let mut when = Some(t);
     for _ in 0..ring.len() {
         let next = ring.successor(at);
-        ring.send(at, next, bytes);
+        when = when.and_then(|t| ring.send(at, next, bytes, t));
         at = next;
     }
+    when
 }

@@ -13,6 +13,7 @@ mod boundary;
 mod estimator;
 mod faults;
 mod fleet;
+mod network;
 pub mod overrides;
 mod recording;
 mod sampling;
@@ -29,6 +30,7 @@ pub use boundary::BoundaryConfig;
 pub use estimator::{EstimatorConfig, ForecastModel};
 pub use faults::{CurrentFault, DropoutFault, FaultsConfig, GpsOutageFault, Side, ThrusterStuckFault};
 pub use fleet::{FleetConfig, Mode, StartConfig, StartKind};
+pub use network::{LinkOutage, NetworkConfig, WireFormat};
 pub use recording::RecordingConfig;
 pub use sampling::{LabelSource, SamplingConfig, SamplingMode};
 pub use sensing::{BoundaryVelocity, SensingConfig};
@@ -60,6 +62,8 @@ pub struct Scenario {
     pub estimator: EstimatorConfig,
     #[serde(default)]
     pub faults: FaultsConfig,
+    #[serde(default)]
+    pub network: NetworkConfig,
     #[serde(default)]
     pub recording: RecordingConfig,
     /// Directory of the scenario file; relative paths inside it resolve against this.
@@ -130,6 +134,7 @@ impl Scenario {
         }
         self.estimator.validate().map_err(|e| e.within("estimator"))?;
         self.faults.validate(self.fleet.robots).map_err(|e| e.within("faults"))?;
+        self.network.validate(self.fleet.robots, self.faults.message_loss).map_err(|e| e.within("network"))?;
         self.recording.validate(self.dt, self.duration)
     }
 }

@@ -9,17 +9,22 @@
 //! the data support: degree N′ needs N′ + 1 laps of the boundary, and for N′ ≥ 1
 //! windows N′ / (N + 1) full (a time slope needs time to show). The full model
 //! (degree N) takes over once every window is full.
+//!
+//! On a real network ([`crate::comms`]) a fusion pass takes time to come home,
+//! and may not. The estimate at a tick is then the fit of the newest pass that has
+//! arrived, evaluated at the tick's time, and it carries its age: the time since
+//! that pass set off. `[network] fusion_period` starts passes less often than ticks.
 
 use crate::comms::RingNetwork;
 use crate::estimation::baseline::last_lap_polygon;
 use crate::estimation::curve::fourier_curve;
 use crate::estimation::dynamics::{CoefficientDynamics, Method};
-use crate::estimation::fusion::FleetEstimator;
+use crate::estimation::fusion::{FleetEstimator, FusedPair};
 use crate::estimation::gps_bias::RelativeBias;
-use crate::estimation::{CurveFit, Information, Sample};
+use crate::estimation::{CurveFit, Sample};
 use crate::geometry::DVec2;
 use crate::metrics::delta;
-use crate::scenario::{ForecastModel, Scenario};
+use crate::scenario::{ForecastModel, Scenario, WireFormat};
 
 /// Points at which the band (and the forecast's) is evaluated, drawn and scored.
 pub const BAND_POINTS: usize = 160;
@@ -52,6 +57,8 @@ pub struct Estimate {
     /// What the forecast adds to the band: the recent RMS error of its method,
     /// per coordinate (dynamics model); `None`: the fit's own σ at t + horizon.
     pub forecast_spread: Option<f64>,
+    /// Seconds since the fusion pass this fit comes from set off (0 on an ideal network).
+    pub age: f64,
     horizon: f64,
 }
 
@@ -84,8 +91,35 @@ impl Estimate {
     }
 }
 
+/// A fusion pass: what the requester will have, and when.
+struct Pass {
+    started: f64,
+    /// When it is home; passes that were dropped are not kept.
+    arrives: f64,
+    pair: FusedPair,
+    /// Whether every window was full when it set off.
+    full: bool,
+    /// ℓ as the sampler measured it then.
+    perimeter: f64,
+}
+
+/// A pass that has arrived, and its fit once solved: (fit, degree, normal scatter),
+/// or `None` if it could not be solved.
+struct Arrived {
+    pass: Pass,
+    fit: Option<Option<(CurveFit, usize, f64)>>,
+}
+
 pub struct EstimationStage {
     estimator: FleetEstimator,
+    wire: WireFormat,
+    /// s between two fusion passes (0: every tick).
+    fusion_period: f64,
+    last_pass: Option<f64>,
+    in_flight: Vec<Pass>,
+    newest: Option<Arrived>,
+    /// Passes that a hop dropped.
+    lost_passes: u64,
     dynamics: Option<CoefficientDynamics>,
     bias: Option<RelativeBias>,
     points: usize,
@@ -116,6 +150,12 @@ impl EstimationStage {
         let bias = e.relative_gps_bias.then(|| RelativeBias::new(s.robots(), per_robot));
         Self {
             estimator,
+            wire: s.network.wire,
+            fusion_period: s.network.fusion_period,
+            last_pass: None,
+            in_flight: Vec::new(),
+            newest: None,
+            lost_passes: 0,
             dynamics,
             bias,
             points: e.points as usize,
@@ -155,7 +195,10 @@ impl EstimationStage {
         if let (Some(perimeter), false) = (perimeter, members.is_empty()) {
             let requester = members[tick % members.len()];
             let full = self.windows_full(ring);
-            self.current = self.fit(t, requester, full, perimeter, ring);
+            if self.pass_due(t) {
+                self.start_pass(t, requester, full, perimeter, ring);
+            }
+            self.current = self.fit(t, ring);
             if let (Some(b), Some(e)) = (&mut self.bias, &self.current) {
                 b.update(&e.fit, ring.members());
             }
@@ -184,36 +227,49 @@ impl EstimationStage {
         }
     }
 
-    /// Fuse and solve at the degree the data support; `None` if not yet well posed.
-    fn fit(
-        &mut self,
-        t: f64,
-        requester: usize,
-        full: bool,
-        perimeter: f64,
-        ring: &mut RingNetwork,
-    ) -> Option<Estimate> {
-        // A curve fitted where no sample lies is a guess: every part of the loop first.
+    /// Whether a fusion pass sets off at this tick.
+    fn pass_due(&self, t: f64) -> bool {
+        // Half a step's slack, so that a period of whole ticks is kept exactly.
+        self.last_pass.is_none_or(|last| t - last >= self.fusion_period - 1e-9)
+    }
+
+    /// Set off a fusion pass from `requester`, if the samples cover the loop (a
+    /// curve fitted where no sample lies is a guess); otherwise forget older fits too.
+    fn start_pass(&mut self, t: f64, requester: usize, full: bool, perimeter: f64, ring: &mut RingNetwork) {
         if !covers_the_loop(self.estimator.samples(ring)) {
-            return None;
+            self.newest = None;
+            return;
         }
-        let info = self.estimator.fused(t, requester, ring);
-        let n = self.estimator.basis().poly;
-        let (fit, degree, scatter) = if full {
-            let fit = self.estimator.solve(&info, n).ok()?;
-            let scatter = fit.normal_scatter(self.estimator.samples(ring));
-            (fit, n, scatter)
-        } else {
-            if !(perimeter > 0.0) {
-                return None;
+        self.last_pass = Some(t);
+        match self.estimator.fused(t, requester, ring, self.wire) {
+            (pair, Some(arrives)) => self.in_flight.push(Pass { started: t, arrives, pair, full, perimeter }),
+            (_, None) => self.lost_passes += 1,
+        }
+    }
+
+    /// The newest pass home by `t`, solved (once) at the degree its data support,
+    /// as the estimate at `t`; `None` if there is none or it is not well posed.
+    fn fit(&mut self, t: f64, ring: &RingNetwork) -> Option<Estimate> {
+        let mut k = 0;
+        while k < self.in_flight.len() {
+            if self.in_flight[k].arrives <= t {
+                let pass = self.in_flight.remove(k);
+                if self.newest.as_ref().is_none_or(|a| a.pass.started < pass.started) {
+                    self.newest = Some(Arrived { pass, fit: None });
+                }
+            } else {
+                k += 1;
             }
-            // Laps the fused samples cover, and the share of the window they fill.
-            let laps = info.count as f64 / (self.samples_per_metre * perimeter);
-            let fill = info.count as f64 / self.window as f64;
-            let by_time = ((n + 1) as f64 * fill).floor() as usize;
-            let highest = (laps.floor() as usize).checked_sub(1)?.min(by_time).min(n);
-            self.narrowest_fit(t, &info, highest, ring)?
+        }
+        let arrived = self.newest.as_ref()?;
+        let solved = match &arrived.fit {
+            Some(solved) => solved.clone(),
+            None => self.solve_pass(&arrived.pass, ring),
         };
+        let arrived = self.newest.as_mut().expect("checked above");
+        arrived.fit = Some(solved.clone());
+        let (fit, degree, scatter) = solved?;
+        let (full, age) = (arrived.pass.full, t - arrived.pass.started);
         let mut e = Estimate {
             t,
             degree,
@@ -226,6 +282,7 @@ impl EstimationStage {
             scatter,
             forecast_coefficients: fit.coefficients_at(t + self.horizon),
             forecast_spread: None,
+            age,
             horizon: self.horizon,
             fit,
         };
@@ -240,20 +297,45 @@ impl EstimationStage {
         Some(e)
     }
 
+    /// A pass's fit at the degree its data support: (fit, degree, normal scatter).
+    fn solve_pass(&self, pass: &Pass, ring: &RingNetwork) -> Option<(CurveFit, usize, f64)> {
+        let n = pass.pair.basis.poly;
+        if pass.full {
+            let fit = self.estimator.solve(&pass.pair, n).ok()?;
+            let scatter = fit.normal_scatter(self.estimator.samples(ring));
+            return Some((fit, n, scatter));
+        }
+        if !(pass.perimeter > 0.0) {
+            return None;
+        }
+        // Laps the fused samples cover, and the share of the window they fill.
+        let count = pass.pair.info.count as f64;
+        let laps = count / (self.samples_per_metre * pass.perimeter);
+        let fill = count / self.window as f64;
+        let by_time = ((n + 1) as f64 * fill).floor() as usize;
+        let highest = (laps.floor() as usize).checked_sub(1)?.min(by_time).min(n);
+        self.narrowest_fit(pass.started, &pass.pair, highest, ring)
+    }
+
+    /// Passes dropped on the way.
+    pub fn lost_passes(&self) -> u64 {
+        self.lost_passes
+    }
+
     /// Of the degrees 0..=`highest`, the fit whose band at t is narrowest on average:
     /// a lower degree leaves more scatter, a higher one a slope the few data cannot
     /// pin down. Returns (fit, degree, normal scatter).
     fn narrowest_fit(
         &self,
         t: f64,
-        info: &Information,
+        pair: &FusedPair,
         highest: usize,
         ring: &RingNetwork,
     ) -> Option<(CurveFit, usize, f64)> {
         const PROBES: usize = 32;
         (0..=highest)
             .filter_map(|d| {
-                let fit = self.estimator.solve(info, d).ok()?;
+                let fit = self.estimator.solve(pair, d).ok()?;
                 let scatter = fit.normal_scatter(self.estimator.samples(ring));
                 let width: f64 = fit.band_sigmas(t, PROBES, scatter).into_iter().sum();
                 Some((width, fit, d, scatter))

@@ -43,6 +43,10 @@ pub struct MetricRow {
     pub sample_offset: Option<f64>,
     /// … and RMS label error, as arc length, m.
     pub label_error: Option<f64>,
+    /// Seconds since the fusion pass behind this tick's estimate set off.
+    pub estimate_age: Option<f64>,
+    /// The most bytes any ring link carried in the last whole second.
+    pub ring_bytes_per_s: f64,
 }
 
 /// What the last tick looked at: the truth and the boats' errors against it.
@@ -72,6 +76,8 @@ pub struct TickInput<'a> {
     pub windows_full: bool,
     /// The latest sample period's samples against the truth.
     pub samples: Option<SampleErrors>,
+    /// The most bytes any ring link carried in the last whole second.
+    pub ring_bytes_per_s: f64,
 }
 
 /// Running statistics of the whole run, as the summary reports them.
@@ -88,6 +94,7 @@ pub struct RunStats {
     pub distribution_error: RunningStats,
     pub sample_offset: RunningStats,
     pub label_error: RunningStats,
+    pub estimate_age: RunningStats,
 }
 
 /// A forecast waiting for its time, and the estimate it was made from.
@@ -140,6 +147,8 @@ impl MetricsStage {
             windows_full: input.windows_full,
             sample_offset: input.samples.map(|e| e.offset_m),
             label_error: input.samples.map(|e| e.label_error_m),
+            estimate_age: None,
+            ring_bytes_per_s: input.ring_bytes_per_s,
         };
         if let Some(e) = input.samples.filter(|_| input.enclosed) {
             self.stats.sample_offset.push(e.offset_m);
@@ -191,6 +200,8 @@ impl MetricsStage {
         if let Some(e) = estimate {
             self.first_estimate_at.get_or_insert(input.t);
             row.degree = Some(e.degree);
+            row.estimate_age = Some(e.age);
+            self.stats.estimate_age.push(e.age);
             let d = next();
             if e.full_model {
                 self.full_model_at.get_or_insert(input.t);

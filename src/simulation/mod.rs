@@ -39,7 +39,7 @@ use std::time::Instant;
 use crate::boats::BoatState;
 use crate::boats::hull::BoatParams;
 use crate::boats::sensing::Reading;
-use crate::comms::RingNetwork;
+use crate::comms::{LinkModel, RingNetwork};
 use crate::control::spacing::SpacingLaw;
 use crate::estimation::Sample;
 use crate::field::{self, BoundaryField};
@@ -201,7 +201,7 @@ impl Simulation {
             field,
             fleet,
             active: vec![true; n],
-            ring: RingNetwork::new(n, s.faults.message_loss, s.seed ^ 0x5EED_F0A1),
+            ring: RingNetwork::new(n, LinkModel::from_scenario(s), s.seed ^ 0x5EED_F0A1),
             faults: FaultSchedule::new(s),
             sensing: SensingStage::new(s, max_crossing_gap),
             sampling: SamplingStage::new(s),
@@ -282,6 +282,7 @@ impl Simulation {
         let first_event = self.events.len();
         let start = Instant::now();
         self.field.advance_to(t);
+        self.ring.advance_to(t);
         let start = self.times.charge(Stage::Physics, start);
         self.faults.apply(t, &mut self.fleet, &mut self.ring, &mut self.active, &mut self.events);
         let start = self.times.charge(Stage::Faults, start);
@@ -366,6 +367,7 @@ impl Simulation {
             samples_in_windows,
             windows_full,
             samples: self.sample_truth.last(),
+            ring_bytes_per_s: self.ring.link_bytes_last_second(t),
         };
         let (first, full) = (self.metrics.first_estimate_at(), self.metrics.full_model_at());
         self.metrics.measure(input, &self.estimation);
@@ -643,6 +645,11 @@ impl Simulation {
             ring_messages: traffic.messages,
             ring_bytes: traffic.bytes,
             ring_resent: traffic.resent,
+            ring_dropped: traffic.dropped,
+            ring_bytes_per_s: self.ring.peak_link_bytes_per_s(),
+            estimate_age_s: stats.estimate_age.summary(),
+            fusion_passes_lost: self.estimation.lost_passes(),
+            labels_lost: self.sampling.lost_labels(),
             delta: stats.delta.summary(),
             early_delta: stats.early_delta.summary(),
             forecast_delta: stats.forecast_delta.summary(),

@@ -27,6 +27,10 @@ pub struct SamplingStage {
     /// Samples offered in the periods after the enclosure, and how many of them got an s.
     due_after_enclosure: usize,
     labelled_after_enclosure: usize,
+    /// Labelled samples whose label token is still on its way: (ready at, robot, sample).
+    in_transit: VecDeque<(f64, usize, Sample)>,
+    /// Samples lost with their label token.
+    lost_labels: usize,
 }
 
 impl SamplingStage {
@@ -47,11 +51,14 @@ impl SamplingStage {
             labelled: 0,
             due_after_enclosure: 0,
             labelled_after_enclosure: 0,
+            in_transit: VecDeque::new(),
+            lost_labels: 0,
         }
     }
 
     /// One sample period at `t`. Returns (robot, sample) for every sample that now
-    /// carries an s.
+    /// carries an s and whose label has reached the estimator (at once on the ideal
+    /// network; a robot's samples arrive in the order they were taken).
     pub fn step(
         &mut self,
         t: f64,
@@ -78,7 +85,8 @@ impl SamplingStage {
         }
         let mut sampling_events = Vec::new();
         let was_enclosed = self.sampler.enclosed_at().is_some();
-        let labelled = self.sampler.step(&obs, ring, &mut sampling_events);
+        let labelled = self.sampler.step(t, &obs, ring, &mut sampling_events);
+        let labelled = self.deliver(t, labelled);
         self.labelled += labelled.len();
         if was_enclosed {
             self.due_after_enclosure += ring.members().iter().filter(|&&i| obs[i].is_some()).count();
@@ -92,6 +100,38 @@ impl SamplingStage {
             ));
         }
         labelled
+    }
+
+    /// Of the samples labelled now and those still in transit, the ones whose
+    /// label has arrived by `t`, each robot's in order.
+    fn deliver(&mut self, t: f64, labelled: Vec<(usize, Sample)>) -> Vec<(usize, Sample)> {
+        let ready = self.sampler.ready_times();
+        if self.in_transit.is_empty() && ready.iter().all(|r| *r == Some(t)) {
+            return labelled;
+        }
+        for ((robot, sample), at) in labelled.into_iter().zip(ready) {
+            match at {
+                Some(at) => self.in_transit.push_back((*at, robot, sample)),
+                None => self.lost_labels += 1,
+            }
+        }
+        let mut waiting = vec![false; self.last_fix.len()];
+        let mut out = Vec::new();
+        self.in_transit.retain(|&(at, robot, sample)| {
+            if at <= t && !waiting[robot] {
+                out.push((robot, sample));
+                false
+            } else {
+                waiting[robot] = true;
+                true
+            }
+        });
+        out
+    }
+
+    /// Samples lost so far with their label token.
+    pub fn lost_labels(&self) -> usize {
+        self.lost_labels
     }
 
     /// What robot i offers this period, (time, position): its fix on the clock, or

@@ -23,6 +23,17 @@ pub struct Summary {
     pub ring_messages: u64,
     pub ring_bytes: u64,
     pub ring_resent: u64,
+    /// Messages given up after `[network] max_resends` lost copies.
+    pub ring_dropped: u64,
+    /// The most bytes one link (one direction between two neighbours) carried in
+    /// one second of simulated time.
+    pub ring_bytes_per_s: f64,
+    /// Per tick with an estimate, the seconds since the fusion pass behind it set
+    /// off (0 on the ideal network).
+    pub estimate_age_s: StatsSummary,
+    /// Fusion passes that a dropped message stopped, and samples lost with their label token.
+    pub fusion_passes_lost: u64,
+    pub labels_lost: usize,
     /// δ of the estimate (eq. 19), at the recording rate, from the first tick at which
     /// every robot's window is full (after enclosure): the full model.
     pub delta: StatsSummary,
@@ -110,6 +121,11 @@ impl Summary {
             "  samples          {}   ring: {} messages, {} bytes, {} resent\n",
             self.samples, self.ring_messages, self.ring_bytes, self.ring_resent
         ));
+        out.push_str(&format!(
+            "  ring links       peak {:.0} bytes/s on one link, {} dropped, {} fusion passes and {} labels lost\n",
+            self.ring_bytes_per_s, self.ring_dropped, self.fusion_passes_lost, self.labels_lost
+        ));
+        out.push_str(&format!("  estimate age     {}\n", f(&self.estimate_age_s, 1.0, " s")));
         let at = |t: Option<f64>| t.map_or("never".to_string(), |t| format!("{t:.1} s"));
         out.push_str(&format!(
             "  first estimate   {}   full model from {}\n",

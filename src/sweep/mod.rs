@@ -30,13 +30,15 @@ pub struct RunResult {
 }
 
 /// Columns of `results.csv` after the run id, robots, seed and the `--set` keys.
-const SUMMARY_COLUMNS: [&str; 40] = [
+const SUMMARY_COLUMNS: [&str; 45] = [
     "status",
     "error",
     "enclosed_at_s",
     "samples",
     "ring_messages",
     "ring_bytes",
+    "ring_dropped",
+    "ring_bytes_per_s",
     "delta_mean",
     "delta_max",
     "delta_final",
@@ -67,6 +69,9 @@ const SUMMARY_COLUMNS: [&str; 40] = [
     "label_error_m_mean",
     "label_error_m_max",
     "label_error_m_final",
+    "estimate_age_s_mean",
+    "estimate_age_s_max",
+    "estimate_age_s_final",
     "first_estimate_at_s",
     "labelled_share",
     "wall_s",
@@ -181,6 +186,8 @@ pub fn write_results(out: &Path, set_keys: &[String], results: &[RunResult]) -> 
                 row.push(s.samples.to_string());
                 row.push(s.ring_messages.to_string());
                 row.push(s.ring_bytes.to_string());
+                row.push(s.ring_dropped.to_string());
+                row.push(s.ring_bytes_per_s.to_string());
                 for st in [
                     &s.delta,
                     &s.forecast_delta,
@@ -192,6 +199,7 @@ pub fn write_results(out: &Path, set_keys: &[String], results: &[RunResult]) -> 
                     &s.distribution_error,
                     &s.sample_offset_m,
                     &s.label_error_m,
+                    &s.estimate_age_s,
                 ] {
                     row.extend(stat_cells(st));
                 }
