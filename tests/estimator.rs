@@ -3,7 +3,8 @@
 
 mod common;
 
-use boundary_fleet::comms::RingNetwork;
+use boundary_fleet::comms::{LinkModel, RingNetwork};
+use boundary_fleet::scenario::WireFormat;
 use boundary_fleet::estimation::fusion::fuse;
 use boundary_fleet::estimation::rls::Rls;
 use boundary_fleet::estimation::window::RobotWindow;
@@ -54,24 +55,24 @@ fn batch_rls_and_ring_fusion_agree_to_1e_9() {
     for (k, s) in data.iter().enumerate() {
         windows[k % 3].push(*s);
     }
-    let mut ring = RingNetwork::new(3, 0.0, 1);
-    let fused = fuse(1, &mut ring, |r| windows[r].information(), basis.dim()).solve(&basis).unwrap();
+    let mut ring = RingNetwork::new(3, LinkModel::ideal(0.0), 1);
+    let fused = fuse(1, &mut ring, |r| windows[r].information(), basis.dim(), 0.0, WireFormat::F64).0.solve(&basis).unwrap();
     assert!(rel_diff(fused.coefficients(), reference.coefficients()) < 1e-9);
     // Three hops, each a fixed-size message.
     assert_eq!(ring.traffic().messages, 3);
-    assert_eq!(ring.traffic().bytes as usize, 3 * Information::message_bytes(basis.dim()));
+    assert_eq!(ring.traffic().bytes as usize, 3 * Information::message_bytes(basis.dim(), WireFormat::F64));
 }
 
 #[test]
 fn message_size_does_not_depend_on_window_or_fleet() {
     let b = Basis::new(10, 2, TimeScaling::IDENTITY);
     // D = 63: upper triangle (2016) + q (126) + Σ|y|² + count = 2144 doubles.
-    assert_eq!(Information::message_bytes(b.dim()), 2144 * 8);
+    assert_eq!(Information::message_bytes(b.dim(), WireFormat::F64), 2144 * 8);
     for n in [2, 5, 9] {
         let info = Information::zeros(b.dim());
-        let mut ring = RingNetwork::new(n, 0.0, 1);
-        fuse(0, &mut ring, |_| &info, b.dim());
-        assert_eq!(ring.traffic().bytes as usize, n * Information::message_bytes(b.dim()));
+        let mut ring = RingNetwork::new(n, LinkModel::ideal(0.0), 1);
+        fuse(0, &mut ring, |_| &info, b.dim(), 0.0, WireFormat::F64);
+        assert_eq!(ring.traffic().bytes as usize, n * Information::message_bytes(b.dim(), WireFormat::F64));
     }
 }
 
@@ -210,8 +211,8 @@ proptest! {
         for (k, &i) in order.iter().enumerate() {
             windows[(k + seed as usize) % robots].push(data[i]);
         }
-        let mut ring = RingNetwork::new(robots, 0.0, seed);
-        let fused = fuse(requester % robots, &mut ring, |r| windows[r].information(), basis.dim()).solve(&basis).unwrap();
+        let mut ring = RingNetwork::new(robots, LinkModel::ideal(0.0), seed);
+        let fused = fuse(requester % robots, &mut ring, |r| windows[r].information(), basis.dim(), 0.0, WireFormat::F64).0.solve(&basis).unwrap();
         prop_assert!(rel_diff(fused.coefficients(), reference.coefficients()) < 1e-9);
     }
 }
@@ -308,8 +309,8 @@ fn the_online_sigma_band_widens_where_the_ridge_fills_in() {
     for (k, s) in data.iter().enumerate() {
         windows[k % 3].push(*s);
     }
-    let mut ring = RingNetwork::new(3, 0.0, 1);
-    let sum = fuse(0, &mut ring, |r| windows[r].information(), basis.dim());
+    let mut ring = RingNetwork::new(3, LinkModel::ideal(0.0), 1);
+    let sum = fuse(0, &mut ring, |r| windows[r].information(), basis.dim(), 0.0, WireFormat::F64).0;
     let (_, ridge) = sum.factor().unwrap();
     assert!(ridge > 0.0);
     let fit = sum.solve(&basis).unwrap();

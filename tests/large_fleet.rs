@@ -5,7 +5,7 @@ mod common;
 
 use std::f64::consts::TAU;
 
-use boundary_fleet::comms::RingNetwork;
+use boundary_fleet::comms::{LinkModel, RingNetwork};
 use boundary_fleet::geometry::DVec2;
 use boundary_fleet::metrics::stats::StatsSummary;
 use boundary_fleet::sampling::{CooperativeSampler, Observation};
@@ -107,7 +107,7 @@ fn a_predecessor_within_one_step_does_not_stall_the_labels() {
     let mut arc = [0.0, 0.25 * circumference, 0.5 * circumference, 0.5 * circumference + 1.0];
     let at = |a: f64| radius * DVec2::new((a / radius).cos(), (a / radius).sin());
     let mut sampler = CooperativeSampler::new(n, 4.0 * speed * period);
-    let mut ring = RingNetwork::new(n, 0.0, 1);
+    let mut ring = RingNetwork::new(n, LinkModel::ideal(0.0), 1);
     let mut events = Vec::new();
     let mut periods_after = 0;
     let mut last_s = [f64::NEG_INFINITY; 4];
@@ -116,7 +116,7 @@ fn a_predecessor_within_one_step_does_not_stall_the_labels() {
         let obs: Vec<Option<Observation>> =
             arc.iter().map(|&a| Some(Observation { t, p: at(a), zdot: DVec2::ZERO })).collect();
         let was_enclosed = sampler.enclosed_at().is_some();
-        let labelled = sampler.step(&obs, &mut ring, &mut events);
+        let labelled = sampler.step(t, &obs, &mut ring, &mut events);
         if was_enclosed {
             periods_after += 1;
             let mut robots: Vec<usize> = labelled.iter().map(|(i, _)| *i).collect();

@@ -4,7 +4,7 @@
 mod common;
 
 use boundary_fleet::boats::kinematic::KinematicRobot;
-use boundary_fleet::comms::RingNetwork;
+use boundary_fleet::comms::{LinkModel, RingNetwork};
 use boundary_fleet::control::spacing::SpacingLaw;
 use boundary_fleet::geometry::{DVec2, wrap_unit};
 use boundary_fleet::sampling::{CooperativeSampler, Observation};
@@ -87,7 +87,7 @@ fn parameter_matches_arc_length_on_a_static_circle() {
         (0..n).map(|i| KinematicRobot::new(circle[i * 300], &circle)).collect();
     // Cut radius as the runner sets it: 4 × speed × sample period.
     let mut sampler = CooperativeSampler::new(n, 4.0 * 5.0 * 0.5);
-    let mut ring = RingNetwork::new(n, 0.0, 1);
+    let mut ring = RingNetwork::new(n, LinkModel::ideal(0.0), 1);
     let law = SpacingLaw { cruise: 5.0, gain: 0.05, min_speed: 1.0, max_speed: 10.0 };
     let mut speeds = vec![5.0; n];
     let mut events = Vec::new();
@@ -100,7 +100,7 @@ fn parameter_matches_arc_length_on_a_static_circle() {
                 .iter()
                 .map(|r| Some(Observation { t, p: r.state().position, zdot: DVec2::ZERO }))
                 .collect();
-            labelled.extend(sampler.step(&obs, &mut ring, &mut events));
+            labelled.extend(sampler.step(t, &obs, &mut ring, &mut events));
             if sampler.enclosed_at().is_some() {
                 for i in 0..n {
                     speeds[i] = law.speed(sampler.length(i), sampler.successor_length(i));

@@ -77,7 +77,12 @@ impl Link {
 
     /// Bytes in the second before the one holding `now` (0 if none were sent then).
     pub fn last_second(&self, now: f64) -> f64 {
-        if self.closed.0 == now.floor() as i64 - 1 { self.closed.1 } else { 0.0 }
+        let k = now.floor() as i64 - 1;
+        match self.seconds.get(&k) {
+            Some(&bytes) => bytes,
+            None if self.closed.0 == k => self.closed.1,
+            None => 0.0,
+        }
     }
 }
 
@@ -103,7 +108,8 @@ mod tests {
         l.carry(0.5, 2.5, 200.0);
         l.carry(3.0, 3.0, 10.0);
         l.settle(2.0);
-        assert_eq!(l.last_second(2.0), 50.0);
+        assert_eq!(l.last_second(2.0), 100.0, "second 1");
+        assert_eq!(l.last_second(3.9), 50.0, "second 2, still open");
         assert_eq!(l.peak(), 100.0);
         l.settle(10.0);
         assert_eq!(l.peak(), 100.0);

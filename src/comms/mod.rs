@@ -196,8 +196,9 @@ impl RingNetwork {
         t
     }
 
-    /// Simulated time has reached `now`: close the links' finished seconds.
-    pub fn advance_to(&mut self, now: f64) {
+    /// No message will be handed over before `now` any more: close the links'
+    /// seconds before it and forget their transmissions that ended.
+    pub fn settle(&mut self, now: f64) {
         for link in self.links.values_mut() {
             link.settle(now);
         }
@@ -280,7 +281,7 @@ mod tests {
         // Round three hops: 3 × 1.2 s.
         let round = r.relay(&[(1, 2), (2, 0), (0, 1)], 1000, 4.0).unwrap();
         assert!((round - 7.6).abs() < 1e-12, "{round}");
-        r.advance_to(8.0);
+        r.settle(8.0);
         assert_eq!(r.peak_link_bytes_per_s(), 1000.0);
     }
 

@@ -73,6 +73,22 @@ impl FleetEstimator {
         (FusedPair { info, basis: self.basis }, back)
     }
 
+    /// A pass's first pair at `t`: the requester's own, in the basis of `t`.
+    pub fn own_pair(&mut self, t: f64, requester: usize) -> FusedPair {
+        self.follow_clock(t);
+        FusedPair { info: self.windows[requester].information().clone(), basis: self.basis }
+    }
+
+    /// Add `robot`'s pair as its window holds it now to a pass's sum, in the sum's basis.
+    pub fn add_pair(&self, sum: &mut FusedPair, robot: usize) {
+        let w = &self.windows[robot];
+        if *w.basis() == sum.basis {
+            sum.info.accumulate(w.information());
+        } else {
+            sum.info.accumulate(&w.information_in(&sum.basis));
+        }
+    }
+
     /// Solve a fused pair with time degree `degree` ≤ N, from its leading block.
     /// A lowered degree is for early data: it is refused if it would need the ridge.
     pub fn solve(&self, pair: &FusedPair, degree: usize) -> Result<CurveFit, FitError> {

@@ -91,6 +91,14 @@ impl Information {
         self.count += other.count;
     }
 
+    /// Take out a pair added before (the requester swapping its own old pair for its new one).
+    pub fn withdraw(&mut self, other: &Information) {
+        self.p -= &other.p;
+        self.q -= &other.q;
+        self.yy -= other.yy;
+        self.count = self.count.saturating_sub(other.count);
+    }
+
     /// The pair of the model with only the first `dim` regressors. With h ordered
     /// f(t) ⊗ g(s), the first (N'+1)(2M+1) are those of time degree N' ≤ N, so one
     /// fused pair holds the fits of every lower degree.

@@ -20,6 +20,7 @@ pub mod dynamics;
 pub mod fusion;
 pub mod gps_bias;
 pub mod information;
+pub mod pass;
 pub mod rls;
 pub mod samples_csv;
 pub mod user_fit;

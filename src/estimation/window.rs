@@ -46,12 +46,19 @@ impl RobotWindow {
     /// Recompute the pair from the samples in a new basis (new time scaling).
     pub fn rebase(&mut self, basis: Basis) {
         self.basis = basis;
-        self.info = Information::zeros(basis.dim());
+        self.info = self.information_in(&basis);
+    }
+
+    /// The window's pair in another basis, built from its samples.
+    pub fn information_in(&self, basis: &Basis) -> Information {
+        let mut info = Information::zeros(basis.dim());
+        let mut scratch = vec![0.0; basis.dim()];
         let n = self.samples.len();
         for (i, s) in self.samples.iter().enumerate() {
             let w = self.lambda.powi((n - 1 - i) as i32);
-            self.info.add_sample(&basis, s, w, &mut self.scratch);
+            info.add_sample(basis, s, w, &mut scratch);
         }
+        info
     }
 
     pub fn information(&self) -> &Information {

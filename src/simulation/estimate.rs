@@ -20,6 +20,7 @@ use crate::estimation::baseline::last_lap_polygon;
 use crate::estimation::curve::fourier_curve;
 use crate::estimation::dynamics::{CoefficientDynamics, Method};
 use crate::estimation::fusion::{FleetEstimator, FusedPair};
+use crate::estimation::pass::FusionPass;
 use crate::estimation::gps_bias::RelativeBias;
 use crate::estimation::{CurveFit, Sample};
 use crate::geometry::DVec2;
@@ -91,15 +92,12 @@ impl Estimate {
     }
 }
 
-/// A fusion pass: what the requester will have, and when.
+/// A fusion pass, and what the fleet knew when it set off.
 struct Pass {
-    started: f64,
-    /// When it is home; passes that were dropped are not kept.
-    arrives: f64,
-    pair: FusedPair,
-    /// Whether every window was full when it set off.
+    pass: FusionPass,
+    /// Whether every window was full.
     full: bool,
-    /// ℓ as the sampler measured it then.
+    /// ℓ as the sampler measured it.
     perimeter: f64,
 }
 
@@ -241,26 +239,37 @@ impl EstimationStage {
             return;
         }
         self.last_pass = Some(t);
-        match self.estimator.fused(t, requester, ring, self.wire) {
-            (pair, Some(arrives)) => self.in_flight.push(Pass { started: t, arrives, pair, full, perimeter }),
-            (_, None) => self.lost_passes += 1,
-        }
+        let pass = FusionPass::start(&mut self.estimator, t, requester, ring, self.wire);
+        self.in_flight.push(Pass { pass, full, perimeter });
     }
 
-    /// The newest pass home by `t`, solved (once) at the degree its data support,
-    /// as the estimate at `t`; `None` if there is none or it is not well posed.
-    fn fit(&mut self, t: f64, ring: &RingNetwork) -> Option<Estimate> {
+    /// Move the passes on their way up to `t` (and those due at `t`, if `inclusive`),
+    /// and keep the newest that has come home.
+    pub fn relay(&mut self, t: f64, inclusive: bool, ring: &mut RingNetwork) {
+        for p in &mut self.in_flight {
+            p.pass.advance(&self.estimator, t, inclusive, ring);
+        }
         let mut k = 0;
         while k < self.in_flight.len() {
-            if self.in_flight[k].arrives <= t {
-                let pass = self.in_flight.remove(k);
-                if self.newest.as_ref().is_none_or(|a| a.pass.started < pass.started) {
-                    self.newest = Some(Arrived { pass, fit: None });
+            let p = &self.in_flight[k];
+            if p.pass.is_lost() {
+                self.lost_passes += 1;
+                self.in_flight.remove(k);
+            } else if p.pass.home_at().is_some_and(|at| at <= t) {
+                let p = self.in_flight.remove(k);
+                if self.newest.as_ref().is_none_or(|a| a.pass.pass.started < p.pass.started) {
+                    self.newest = Some(Arrived { pass: p, fit: None });
                 }
             } else {
                 k += 1;
             }
         }
+    }
+
+    /// The newest pass home by `t`, solved (once) at the degree its data support,
+    /// as the estimate at `t`; `None` if there is none or it is not well posed.
+    fn fit(&mut self, t: f64, ring: &mut RingNetwork) -> Option<Estimate> {
+        self.relay(t, true, ring);
         let arrived = self.newest.as_ref()?;
         let solved = match &arrived.fit {
             Some(solved) => solved.clone(),
@@ -269,7 +278,7 @@ impl EstimationStage {
         let arrived = self.newest.as_mut().expect("checked above");
         arrived.fit = Some(solved.clone());
         let (fit, degree, scatter) = solved?;
-        let (full, age) = (arrived.pass.full, t - arrived.pass.started);
+        let (full, age) = (arrived.pass.full, t - arrived.pass.pass.started);
         let mut e = Estimate {
             t,
             degree,
@@ -299,9 +308,10 @@ impl EstimationStage {
 
     /// A pass's fit at the degree its data support: (fit, degree, normal scatter).
     fn solve_pass(&self, pass: &Pass, ring: &RingNetwork) -> Option<(CurveFit, usize, f64)> {
-        let n = pass.pair.basis.poly;
+        let pair = &pass.pass.sum;
+        let n = pair.basis.poly;
         if pass.full {
-            let fit = self.estimator.solve(&pass.pair, n).ok()?;
+            let fit = self.estimator.solve(pair, n).ok()?;
             let scatter = fit.normal_scatter(self.estimator.samples(ring));
             return Some((fit, n, scatter));
         }
@@ -309,12 +319,12 @@ impl EstimationStage {
             return None;
         }
         // Laps the fused samples cover, and the share of the window they fill.
-        let count = pass.pair.info.count as f64;
+        let count = pair.info.count as f64;
         let laps = count / (self.samples_per_metre * pass.perimeter);
         let fill = count / self.window as f64;
         let by_time = ((n + 1) as f64 * fill).floor() as usize;
         let highest = (laps.floor() as usize).checked_sub(1)?.min(by_time).min(n);
-        self.narrowest_fit(pass.started, &pass.pair, highest, ring)
+        self.narrowest_fit(pass.pass.started, pair, highest, ring)
     }
 
     /// Passes dropped on the way.

@@ -1,5 +1,6 @@
 //! Stage: scheduled faults. Robots drop out of the fleet and the ring, thrusters
-//! stick at zero, and gusts of current add to the water's.
+//! stick at zero, and gusts of current add to the water's. Link outages act in
+//! the ring network itself (`comms`); here they are only announced.
 
 use super::event::Event;
 use super::fleet::Fleet;
@@ -26,6 +27,9 @@ pub struct FaultSchedule {
     gusts: Vec<Gust>,
     /// (port, starboard) stuck, per robot, as last applied.
     stuck_now: Vec<(bool, bool)>,
+    /// Scheduled link outages (robot, robot, from, until), and whether each is announced as down.
+    link_outages: Vec<(usize, usize, f64, f64)>,
+    links_down: Vec<bool>,
 }
 
 impl FaultSchedule {
@@ -44,6 +48,13 @@ impl FaultSchedule {
                 .map(|c| Gust { at: c.at, duration: c.duration, velocity: DVec2::from(c.velocity) })
                 .collect(),
             stuck_now: vec![(false, false); s.robots()],
+            link_outages: s
+                .network
+                .outage
+                .iter()
+                .map(|o| (o.between[0] as usize, o.between[1] as usize, o.at, o.at + o.duration))
+                .collect(),
+            links_down: vec![false; s.network.outage.len()],
         }
     }
 
@@ -64,6 +75,18 @@ impl FaultSchedule {
                 let text = match ring.drop_member(robot) {
                     Some((p, q)) => format!("robot {robot} dropped out; ring re-linked {p} -> {q}"),
                     None => format!("robot {robot} dropped out"),
+                };
+                events.push(Event::warning(t, text));
+            }
+        }
+        for (k, &(a, b, from, until)) in self.link_outages.iter().enumerate() {
+            let down = t >= from && t < until;
+            if down != self.links_down[k] {
+                self.links_down[k] = down;
+                let text = if down {
+                    format!("ring link {a} <-> {b} down until t = {until:.1} s (scheduled outage)")
+                } else {
+                    format!("ring link {a} <-> {b} up again")
                 };
                 events.push(Event::warning(t, text));
             }

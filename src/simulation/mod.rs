@@ -282,7 +282,8 @@ impl Simulation {
         let first_event = self.events.len();
         let start = Instant::now();
         self.field.advance_to(t);
-        self.ring.advance_to(t);
+        // Fusion hops are handed over up to a sample period or a tick late (see `relay`).
+        self.ring.settle(t - self.clock.tick_period().max(self.scenario.sample_period) - 1.0);
         let start = self.times.charge(Stage::Physics, start);
         self.faults.apply(t, &mut self.fleet, &mut self.ring, &mut self.active, &mut self.events);
         let start = self.times.charge(Stage::Faults, start);
@@ -303,6 +304,8 @@ impl Simulation {
             let start = self.times.charge(Stage::Sampling, start);
             self.sample_truth.inspect(t, self.field.as_ref(), &mut labelled);
             let start = self.times.charge(Stage::SampleTruth, start);
+            // Fusion hops that arrived since the last sample step see the windows as they were.
+            self.estimation.relay(t, false, &mut self.ring);
             self.estimation.ingest(labelled);
             let start = self.times.charge(Stage::Estimation, start);
             self.control.update_speeds(self.sampling.sampler(), &self.ring);

@@ -1,0 +1,189 @@
+//! The ring on a real radio (`[network]`): latency, bandwidth, loss, resends and
+//! link outages, against the same fleet on the ideal network; and a fusion pass
+//! whose robots add their pairs as the sum reaches them, against a sum made by hand.
+
+mod common;
+
+use boundary_fleet::comms::{LinkModel, RingNetwork};
+use boundary_fleet::estimation::fusion::FleetEstimator;
+use boundary_fleet::estimation::pass::FusionPass;
+use boundary_fleet::estimation::{Information, Sample};
+use boundary_fleet::geometry::DVec2;
+use boundary_fleet::runner::RunOutput;
+use boundary_fleet::metrics::delta;
+use boundary_fleet::scenario::{LinkOutage, NetworkConfig, Scenario, WireFormat};
+use boundary_fleet::simulation::Simulation;
+use std::collections::BTreeMap;
+use std::f64::consts::TAU;
+
+fn ideal_twin(s: &Scenario) -> Scenario {
+    let mut ideal = s.clone();
+    ideal.network = NetworkConfig::default();
+    ideal
+}
+
+fn mean_delta(out: &RunOutput, from: f64, to: f64) -> f64 {
+    let d: Vec<f64> = out.history.iter().filter(|r| r.t >= from && r.t < to).filter_map(|r| r.delta).collect();
+    assert!(!d.is_empty(), "no estimate in [{from}, {to})");
+    d.iter().sum::<f64>() / d.len() as f64
+}
+
+#[test]
+fn radio_ring_stays_within_1_5x_of_the_ideal_network() {
+    let radio = common::scenario("radio-ring");
+    let (r, i) = (common::run_with_history(&radio), common::run_with_history(&ideal_twin(&radio)));
+    let (dr, di) = (r.summary.delta.mean.unwrap(), i.summary.delta.mean.unwrap());
+    assert!(dr <= 1.5 * di, "radio δ mean {dr:.5} against ideal {di:.5}: {:.3}×", dr / di);
+    // It really is a slow network: estimates seconds old, no link over its rate.
+    let age = r.summary.estimate_age_s.mean.unwrap();
+    assert!(age > 2.0, "estimate age {age}");
+    assert_eq!(i.summary.estimate_age_s.max, Some(0.0));
+    let rate = radio.network.bandwidth / 8.0;
+    assert!(r.summary.ring_bytes_per_s <= rate * (1.0 + 1e-9), "{} B/s", r.summary.ring_bytes_per_s);
+    assert!(r.summary.ring_resent > 0);
+    // f32 halves the fusion message: 8 576 bytes at D = 63.
+    assert_eq!(Information::message_bytes(63, WireFormat::F32), 8576);
+    assert_eq!(Information::message_bytes(63, WireFormat::F64), 17152);
+}
+
+/// Per tick with an estimate: (its age, δ of its fit at the time its pass set off
+/// against the truth then). The second says whether the estimate is right about
+/// the moment its data are from, whatever its age.
+fn ages_and_deltas_at_origin(s: &Scenario) -> (f64, f64) {
+    let mut sim = Simulation::new(s).unwrap();
+    let mut truths: BTreeMap<i64, Vec<DVec2>> = BTreeMap::new();
+    let key = |t: f64| (t * 1000.0).round() as i64;
+    let (mut ages, mut deltas) = (Vec::new(), Vec::new());
+    while !sim.is_finished() {
+        sim.step().unwrap();
+        let Some(tick) = sim.last_tick().filter(|k| k.t == sim.time()) else { continue };
+        truths.insert(key(tick.t), tick.truth.clone());
+        if let Some(e) = sim.last_estimate().filter(|e| e.full_model && e.t == tick.t) {
+            let origin = e.t - e.age;
+            let truth = &truths[&key(origin)];
+            ages.push(e.age);
+            deltas.push(delta(truth, &e.fit.curve(origin, 400)));
+        }
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    (mean(&ages), mean(&deltas))
+}
+
+#[test]
+fn half_the_copies_lost_makes_estimates_older_but_keeps_them_correct() {
+    let mut clean = common::scenario("radio-ring");
+    clean.network.loss = 0.0;
+    let mut lossy = clean.clone();
+    lossy.network.loss = 0.5;
+    lossy.network.max_resends = 30;
+    let ((ac, dc), (al, dl)) = (ages_and_deltas_at_origin(&clean), ages_and_deltas_at_origin(&lossy));
+    println!("clean: age {ac:.3} s, δ at origin {dc:.5}; 50% loss: age {al:.3} s, δ at origin {dl:.5}");
+    assert!(al > ac + 1.0, "age {al:.2} s with 50% loss, {ac:.2} s without");
+    // Older, but right about its own time: no pair lost or counted twice on the way.
+    assert!(dl < 1.2 * dc && dl < 0.01, "δ at origin {dl:.5} with 50% loss, {dc:.5} without");
+    // On the ideal network a lost copy is resent at once: 50% loss changes nothing but bytes.
+    let mut instant = ideal_twin(&clean);
+    let reference = common::run_with_history(&instant).summary;
+    instant.network.loss = 0.5;
+    let lossy_instant = common::run_with_history(&instant).summary;
+    assert_eq!(lossy_instant.delta, reference.delta);
+    assert!(lossy_instant.ring_resent > lossy_instant.ring_messages / 2, "every other copy is resent");
+    assert!(lossy_instant.ring_bytes > reference.ring_bytes);
+}
+
+#[test]
+fn a_link_outage_splits_the_ring_and_fusion_recovers_after_it() {
+    let plain = common::scenario("radio-ring");
+    let mut cut = plain.clone();
+    cut.network.outage.push(LinkOutage { between: [1, 2], at: 200.0, duration: 40.0 });
+    let (p, c) = (common::run_with_history(&plain), common::run_with_history(&cut));
+    assert!(c.events.iter().any(|e| e.warning && e.text.contains("ring link 1 <-> 2 down") && e.t >= 200.0));
+    assert!(c.events.iter().any(|e| e.text.contains("ring link 1 <-> 2 up again") && e.t >= 240.0));
+    // No pass gets round during the outage: the estimate ages but is still there.
+    let during: Vec<_> = c.history.iter().filter(|r| r.t > 215.0 && r.t < 240.0).collect();
+    assert!(during.iter().all(|r| r.delta.is_some()), "an estimate at every tick");
+    let oldest = during.iter().filter_map(|r| r.estimate_age).fold(0.0, f64::max);
+    assert!(oldest > 35.0, "the estimate should be as old as the outage, is {oldest:.1} s");
+    assert!(c.summary.fusion_passes_lost > 0 && c.summary.ring_dropped > 0);
+    // After it, passes get round again and δ comes back to that of the run without it.
+    let after: Vec<_> = c.history.iter().filter(|r| r.t > 300.0).collect();
+    let newest = after.iter().filter_map(|r| r.estimate_age).fold(0.0, f64::max);
+    assert!(newest < 8.0, "estimates after the outage are {newest:.1} s old at most");
+    let (dc, dp) = (mean_delta(&c, 300.0, 420.0), mean_delta(&p, 300.0, 420.0));
+    assert!(dc < 1.2 * dp, "δ after the outage {dc:.5}, without one {dp:.5}");
+}
+
+/// Samples on a circle of radius 10 that grows by 0.1 m/s.
+fn sample(t: f64, s: f64) -> Sample {
+    let r = 10.0 + 0.1 * t;
+    Sample { t, s, p: DVec2::new(r * (TAU * s).cos(), r * (TAU * s).sin()) }
+}
+
+#[test]
+fn each_robot_adds_the_pair_it_holds_when_the_sum_reaches_it() {
+    let link = LinkModel {
+        latency: 1.0,
+        bandwidth: f64::INFINITY,
+        loss: 0.0,
+        resend_timeout: 0.0,
+        max_resends: 0,
+        outages: Vec::new(),
+    };
+    let mut ring = RingNetwork::new(3, link, 1);
+    let mut est = FleetEstimator::new(3, 3, 1, 100, 1.0, 100.0);
+    let feed = |est: &mut FleetEstimator, t: f64| {
+        for r in 0..3 {
+            for k in 0..12 {
+                est.add_sample(r, sample(t, (r as f64 + k as f64 / 12.0) / 3.0 + t / 1000.0));
+            }
+        }
+    };
+    feed(&mut est, 0.0);
+    // Robot 0 asks at t = 0; its predecessor (2) is reached at 1 s, then 1 at 2 s, home at 3 s.
+    let mut pass = FusionPass::start(&mut est, 0.0, 0, &mut ring, WireFormat::F64);
+    let own_at_0 = est.window(0).information().clone();
+    feed(&mut est, 0.5);
+    pass.advance(&est, 1.0, true, &mut ring);
+    let two_at_1 = est.window(2).information().clone();
+    feed(&mut est, 1.5);
+    pass.advance(&est, 2.0, true, &mut ring);
+    let one_at_2 = est.window(1).information().clone();
+    feed(&mut est, 2.5);
+    pass.advance(&est, 2.9, true, &mut ring);
+    assert_eq!(pass.home_at(), None, "not home before 3 s");
+    pass.advance(&est, 3.0, true, &mut ring);
+    assert_eq!(pass.home_at(), Some(3.0));
+    // Home, the requester swapped its pair of t = 0 for the one it holds at 3 s.
+    let mut expected = own_at_0.clone();
+    for p in [&two_at_1, &one_at_2] {
+        expected.accumulate(p);
+    }
+    expected.withdraw(&own_at_0);
+    expected.accumulate(est.window(0).information());
+    let diff = (&pass.sum.info.p - &expected.p).norm() / expected.p.norm();
+    assert!(diff < 1e-12, "relative difference {diff}");
+    assert_eq!(pass.sum.info.count, expected.count);
+    assert_eq!(ring.traffic().messages, 3);
+}
+
+#[test]
+fn f32_on_the_wire_changes_the_fused_fit_by_little() {
+    let mut ring64 = RingNetwork::new(3, LinkModel::ideal(0.0), 1);
+    let mut ring32 = RingNetwork::new(3, LinkModel::ideal(0.0), 1);
+    let mut est = FleetEstimator::new(3, 4, 1, 200, 1.0, 60.0);
+    for k in 0..600 {
+        let t = k as f64 * 0.1;
+        est.add_sample(k % 3, sample(t, k as f64 * 0.013));
+    }
+    let fit = |wire, ring: &mut RingNetwork, est: &mut FleetEstimator| {
+        let mut pass = FusionPass::start(est, 60.0, 1, ring, wire);
+        pass.advance(est, 60.0, true, ring);
+        est.solve(&pass.sum, 1).unwrap().curve(60.0, 64)
+    };
+    let a = fit(WireFormat::F64, &mut ring64, &mut est);
+    let b = fit(WireFormat::F32, &mut ring32, &mut est);
+    let worst = a.iter().zip(&b).map(|(p, q)| p.distance(*q)).fold(0.0, f64::max);
+    // On a 16 m circle: well under a millimetre.
+    assert!(worst < 1e-3 && worst > 0.0, "{worst} m");
+    assert_eq!(ring32.traffic().bytes * 2, ring64.traffic().bytes);
+}
