@@ -187,3 +187,42 @@ fn f32_on_the_wire_changes_the_fused_fit_by_little() {
     assert!(worst < 1e-3 && worst > 0.0, "{worst} m");
     assert_eq!(ring32.traffic().bytes * 2, ring64.traffic().bytes);
 }
+
+#[test]
+fn every_corner_of_the_fault_matrix_ends_with_a_valid_recording() {
+    use boundary_fleet::recording::inspect::read_rrd;
+    use boundary_fleet::scenario::{DropoutFault, GpsOutageFault};
+    let dir = common::tempdir("fault-corners");
+    let base = common::scenario("radio-ring");
+    // The README's matrix at its harshest, and each fault alone at its harshest.
+    let dropouts = vec![
+        DropoutFault { robot: 1, at: 120.0 },
+        DropoutFault { robot: 2, at: 200.0 },
+        DropoutFault { robot: 3, at: 280.0 },
+    ];
+    let gps = vec![GpsOutageFault { robot: 0, at: 180.0, duration: 30.0 }];
+    let link = vec![LinkOutage { between: [1, 2], at: 200.0, duration: 40.0 }];
+    for (k, (drop, loss, with_gps, with_link)) in [
+        (true, 0.5, true, true),
+        (true, 0.0, false, false),
+        (false, 0.5, false, false),
+        (false, 0.0, true, false),
+        (false, 0.0, false, true),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut s = base.clone();
+        s.faults.dropout = if drop { dropouts.clone() } else { vec![] };
+        s.network.loss = loss;
+        s.faults.gps_outage = if with_gps { gps.clone() } else { vec![] };
+        s.network.outage = if with_link { link.clone() } else { vec![] };
+        let rrd = dir.join(format!("corner-{k}.rrd"));
+        let out = common::run_to_rrd(&s, &rrd);
+        let contents = read_rrd(&rrd).unwrap_or_else(|e| panic!("corner {k}: {e}"));
+        assert!(contents.entities.contains("metrics/estimate_age"), "corner {k}");
+        assert!(out.summary.delta.mean.is_some(), "corner {k}: estimates were made");
+        // Where a fit would be wild it is withheld: no δ in the hundreds of per cent.
+        assert!(out.summary.delta.max.unwrap() < 1.0, "corner {k}: δ max {:?}", out.summary.delta.max);
+    }
+}

@@ -130,12 +130,21 @@ fn check_reachable(url: &str) -> RecordResult<()> {
 
 impl Recorder {
     /// Open the sinks. `recording_id` is derived from the scenario and seed so the same run
-    /// gets the same id.
-    pub fn open(application: &'static str, recording_id: &str, sinks: &Sinks) -> RecordResult<Self> {
-        use rerun::sink::{FileSink, GrpcSink, LogSink};
+    /// gets the same id. Without a `footer` the .rrd has no chunk manifest: Rerun keeps
+    /// the manifest in memory until the file closes, which grows without bound on a
+    /// long run (`rerun rrd optimize` adds one afterwards).
+    pub fn open(
+        application: &'static str,
+        recording_id: &str,
+        sinks: &Sinks,
+        footer: bool,
+    ) -> RecordResult<Self> {
+        use rerun::sink::{FileSink, FileSinkOptions, GrpcSink, LogSink};
         let mut list: Vec<Box<dyn LogSink>> = Vec::new();
         if let Some(path) = &sinks.rrd {
-            list.push(Box::new(FileSink::new(path.clone()).map_err(|e| format!("{}: {e}", path.display()))?));
+            let options = FileSinkOptions { write_footer: footer };
+            let sink = FileSink::with_options(path.clone(), options).map_err(|e| format!("{}: {e}", path.display()))?;
+            list.push(Box::new(sink));
         }
         if sinks.spawn {
             rerun::spawn(&rerun::SpawnOptions::default())

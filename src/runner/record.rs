@@ -23,7 +23,8 @@ impl RecordingObserver {
     pub fn open(sim: &Simulation, sinks: &Sinks) -> Result<Self, RunError> {
         let s = sim.scenario();
         let id = format!("{}-seed{}-n{}", s.name, s.seed, sim.robots());
-        let recorder = Recorder::open("boundary-fleet", &id, sinks).map_err(RunError::Recording)?;
+        let recorder =
+            Recorder::open("boundary-fleet", &id, sinks, s.recording.footer).map_err(RunError::Recording)?;
         let starts: Vec<DVec2> = sim.start_poses().iter().map(|p| p.0).collect();
         Ok(Self {
             recorder: Some(recorder),

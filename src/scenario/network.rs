@@ -129,3 +129,55 @@ impl NetworkConfig {
         if self.loss > 0.0 { self.loss } else { message_loss }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::scenario::Scenario;
+    use std::path::Path;
+
+    const BASE: &str = r#"
+name = "t"
+duration = 10.0
+dt = 0.1
+sample_period = 1.0
+[boundary]
+kind = "analytic-paper"
+[fleet]
+robots = 3
+mode = "kinematic"
+speed = 5.0
+gain = 0.1
+"#;
+
+    fn error(extra: &str) -> String {
+        Scenario::from_toml(&format!("{BASE}{extra}"), Path::new("n.toml")).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn the_default_is_the_ideal_network() {
+        let s = Scenario::from_toml(BASE, Path::new("n.toml")).unwrap();
+        assert!(crate::comms::LinkModel::from_scenario(&s).is_instant());
+        assert_eq!(s.network.loss_with(s.faults.message_loss), 0.0);
+    }
+
+    #[test]
+    fn impossible_values_name_the_key_and_what_is_allowed() {
+        assert_eq!(
+            error("[network]\nbandwidth = 0.0\n"),
+            "n.toml: network.bandwidth: must be a positive number of bit/s, or inf for unlimited (got 0)"
+        );
+        assert_eq!(error("[network]\nloss = 1.0\n"), "n.toml: network.loss: must be a probability in [0, 1) (got 1)");
+        assert!(error("[network]\nlatency = -1.0\n").starts_with("n.toml: network.latency: must be a number between 0"));
+        assert!(error("[network]\nwire = \"f16\"\n").contains("network.wire"));
+        assert!(
+            error("[faults]\nmessage_loss = 0.1\n[network]\nloss = 0.2\n")
+                .contains("network.loss: is also set as faults.message_loss")
+        );
+        let outage = "[[network.outage]]\nbetween = [0, 1]\nat = 5.0\nduration = 2.0\n";
+        assert!(error(&format!("[network]\n{outage}")).contains("network.resend_timeout: must be positive"));
+        let same = "[network]\nresend_timeout = 0.5\n[[network.outage]]\nbetween = [1, 1]\nat = 5.0\nduration = 2.0\n";
+        assert!(error(same).contains("network.outage.between: must name two different robots"));
+        let far = "[network]\nresend_timeout = 0.5\n[[network.outage]]\nbetween = [0, 3]\nat = 5.0\nduration = 2.0\n";
+        assert!(error(far).contains("network.outage.between: must be an integer between 0 and 2 (got 3)"));
+    }
+}

@@ -16,6 +16,14 @@ pub struct RecordingConfig {
     /// Simulated time from which frames and events are recorded, s.
     #[serde(default)]
     pub start: f64,
+    /// Whether the .rrd ends with Rerun's chunk manifest (its footer). Rerun holds
+    /// the manifest in memory for the whole run; turn it off for runs of many hours.
+    #[serde(default = "yes")]
+    pub footer: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn default_record_rate() -> f64 {
@@ -27,7 +35,7 @@ fn default_trail() -> f64 {
 
 impl Default for RecordingConfig {
     fn default() -> Self {
-        Self { rate: default_record_rate(), trail: default_trail(), start: 0.0 }
+        Self { rate: default_record_rate(), trail: default_trail(), start: 0.0, footer: true }
     }
 }
 

@@ -29,6 +29,8 @@ use crate::scenario::{ForecastModel, Scenario, WireFormat};
 
 /// Points at which the band (and the forecast's) is evaluated, drawn and scored.
 pub const BAND_POINTS: usize = 160;
+/// Widest band σ, as a share of the boundary's length, of an estimate that is made.
+pub const MAX_BAND_SHARE: f64 = 0.1;
 /// Points of the curves the dynamics model's rolling-origin check compares: it only
 /// ranks two methods, so a coarser δ (a third of the cost) does.
 const SCORE_POINTS: usize = 64;
@@ -118,6 +120,8 @@ pub struct EstimationStage {
     newest: Option<Arrived>,
     /// Passes that a hop dropped.
     lost_passes: u64,
+    /// This tick's fit was withheld: the widest σ of its band, m.
+    withheld: Option<f64>,
     dynamics: Option<CoefficientDynamics>,
     bias: Option<RelativeBias>,
     points: usize,
@@ -154,6 +158,7 @@ impl EstimationStage {
             in_flight: Vec::new(),
             newest: None,
             lost_passes: 0,
+            withheld: None,
             dynamics,
             bias,
             points: e.points as usize,
@@ -189,6 +194,7 @@ impl EstimationStage {
     pub fn update(&mut self, t: f64, tick: usize, perimeter: Option<f64>, ring: &mut RingNetwork) {
         self.current = None;
         self.baseline = None;
+        self.withheld = None;
         let members = ring.members();
         if let (Some(perimeter), false) = (perimeter, members.is_empty()) {
             let requester = members[tick % members.len()];
@@ -279,6 +285,7 @@ impl EstimationStage {
         arrived.fit = Some(solved.clone());
         let (fit, degree, scatter) = solved?;
         let (full, age) = (arrived.pass.full, t - arrived.pass.pass.started);
+        let perimeter = arrived.pass.perimeter;
         let mut e = Estimate {
             t,
             degree,
@@ -299,6 +306,14 @@ impl EstimationStage {
         // the forecast in `update`.
         let band_points = BAND_POINTS.min(self.points);
         e.band = e.band(band_points);
+        // A band wider than a tenth of the boundary's length says the data leave the
+        // curve undetermined somewhere (after faults, few robots, lost labels): no
+        // estimate, rather than a wild one. Healthy runs stay under 0.04.
+        let widest = e.band.iter().map(|b| b.1).fold(0.0, f64::max);
+        if widest > MAX_BAND_SHARE * perimeter {
+            self.withheld = Some(widest);
+            return None;
+        }
         if self.dynamics.is_none() {
             e.forecast = e.forecast(self.points);
             e.forecast_band = e.forecast_band(band_points);
@@ -330,6 +345,11 @@ impl EstimationStage {
     /// Passes dropped on the way.
     pub fn lost_passes(&self) -> u64 {
         self.lost_passes
+    }
+
+    /// If this tick's fit was withheld for its band, the band's widest σ, m.
+    pub fn withheld(&self) -> Option<f64> {
+        self.withheld
     }
 
     /// Of the degrees 0..=`highest`, the fit whose band at t is narrowest on average:

@@ -146,6 +146,8 @@ pub struct Simulation {
     next_boundary: Option<(usize, Vec<DVec2>)>,
     /// Ring messages resent, as far as events have reported them.
     resent_reported: u64,
+    /// Whether estimates are being withheld (their band too wide), as events have reported.
+    withholding: bool,
     events: Vec<Event>,
     warnings: Vec<String>,
     start_poses: Vec<(DVec2, f64)>,
@@ -212,6 +214,7 @@ impl Simulation {
             tick_state: None,
             next_boundary: None,
             resent_reported: 0,
+            withholding: false,
             events: Vec::new(),
             warnings,
             start_poses: poses,
@@ -375,6 +378,21 @@ impl Simulation {
         let (first, full) = (self.metrics.first_estimate_at(), self.metrics.full_model_at());
         self.metrics.measure(input, &self.estimation);
         self.times.charge(Stage::Metrics, start);
+        match (self.estimation.withheld(), self.withholding) {
+            (Some(sigma), false) => {
+                let text = format!(
+                    "estimate withheld: its band's widest σ is {sigma:.1} m, over a tenth of the boundary's \
+                     length (the data leave part of the curve undetermined)"
+                );
+                self.events.push(Event::warning(t, text));
+                self.withholding = true;
+            }
+            (None, true) if self.estimation.current().is_some() => {
+                self.events.push(Event::info(t, "estimates resume".into()));
+                self.withholding = false;
+            }
+            _ => {}
+        }
         if let (None, Some(e)) = (first, self.estimation.current()) {
             let text = format!("first estimate at t = {t:.1} s (time degree {})", e.degree);
             self.events.push(Event::info(t, text));

@@ -154,8 +154,8 @@ pub fn parse_set(text: &str) -> InputResult<(String, Vec<String>)> {
     let (mut depth, mut cur) = (0i32, String::new());
     for c in values.chars() {
         match c {
-            '[' => depth += 1,
-            ']' => depth -= 1,
+            '[' | '{' => depth += 1,
+            ']' | '}' => depth -= 1,
             ',' if depth == 0 => {
                 out.push(std::mem::take(&mut cur));
                 continue;
@@ -206,6 +206,11 @@ mod tests {
         assert_eq!(
             parse_set("boundary.offset=[1, 2],[3,4]").unwrap().1,
             vec!["[1, 2]".to_string(), "[3,4]".to_string()]
+        );
+        // Arrays of inline tables (fault lists) keep their inner commas.
+        assert_eq!(
+            parse_set("faults.dropout=[],[{robot=1,at=150.0},{robot=3,at=260.0}]").unwrap().1,
+            vec!["[]".to_string(), "[{robot=1,at=150.0},{robot=3,at=260.0}]".to_string()]
         );
         assert!(parse_set("nokey").is_err());
         assert_eq!(parse_shard("2/4").unwrap(), (2, 4));
