@@ -35,6 +35,11 @@
 //! measured and made the shipped scenarios' forecasts worse: judged against later
 //! fits it looked better than it was against the truth.)
 //!
+//! Further candidates can join the check: Kalman filters of the coefficients
+//! (`estimation::kalman`), each scored like the others. And when the fits change
+//! model (the lowered time degree of the early estimates rising), the caller can
+//! restart the learned motion, which would otherwise learn the jump as motion.
+//!
 //! It runs on the fused fits only, so it needs no messages of its own: the
 //! requester keeps the history (a real fleet would pass it along with the fusion
 //! token, or let every robot keep it from the fits it relays).
@@ -42,6 +47,8 @@
 use std::collections::VecDeque;
 
 use nalgebra::{Cholesky, DMatrix, DVector};
+
+use super::kalman::CoefficientFilter;
 
 /// History the motion is fitted over, in horizons.
 pub const HISTORY_HORIZONS: usize = 6;
@@ -72,12 +79,28 @@ pub enum Method {
     Persistence,
     /// The learned trend-and-oscillation motion of the coefficients.
     Motion,
+    /// A Kalman filter of the coefficients (`estimation::kalman`) carried ahead.
+    Kalman,
     /// The fit's time polynomial at the horizon (the paper's; not chosen here).
     Polynomial,
 }
 
-/// The methods the rolling-origin check chooses between, in track order.
-const METHODS: [Method; 2] = [Method::Persistence, Method::Motion];
+/// One of the forecasts the rolling-origin check chooses between.
+enum Candidate {
+    Persistence,
+    Motion,
+    Filter(CoefficientFilter),
+}
+
+impl Candidate {
+    fn method(&self) -> Method {
+        match self {
+            Candidate::Persistence => Method::Persistence,
+            Candidate::Motion => Method::Motion,
+            Candidate::Filter(_) => Method::Kalman,
+        }
+    }
+}
 
 /// A forecast of the coefficients, with the method that made it.
 #[derive(Debug, Clone, PartialEq)]
@@ -100,8 +123,8 @@ struct Track {
 
 struct Pending {
     due: usize,
-    /// Each method's forecast, in [`METHODS`] order.
-    forecasts: [Option<Coefficients>; 2],
+    /// Each candidate's forecast, in their order.
+    forecasts: Vec<Option<Coefficients>>,
 }
 
 pub struct CoefficientDynamics {
@@ -112,20 +135,46 @@ pub struct CoefficientDynamics {
     omega: Option<Option<f64>>,
     since_search: usize,
     pending: VecDeque<Pending>,
-    tracks: [Track; 2],
+    /// Persistence first.
+    candidates: Vec<Candidate>,
+    tracks: Vec<Track>,
+    /// Horizons of history the learned motion is fitted over, and the fewest it needs.
+    history_horizons: usize,
+    min_history: usize,
 }
 
 impl CoefficientDynamics {
-    /// Forecasts `horizon_ticks` ticks ahead.
+    /// Forecasts `horizon_ticks` ticks ahead, by persistence or the learned motion.
     pub fn new(horizon_ticks: usize) -> Self {
+        Self::with_candidates(horizon_ticks, true, Vec::new())
+    }
+
+    /// Forecasts `horizon_ticks` ticks ahead, by persistence, the learned motion
+    /// (if `motion`) or any of `filters`.
+    pub fn with_candidates(horizon_ticks: usize, motion: bool, filters: Vec<CoefficientFilter>) -> Self {
+        let mut candidates = vec![Candidate::Persistence];
+        if motion {
+            candidates.push(Candidate::Motion);
+        }
+        candidates.extend(filters.into_iter().map(Candidate::Filter));
         Self {
             horizon_ticks: horizon_ticks.max(1),
             history: VecDeque::new(),
             omega: None,
             since_search: 0,
             pending: VecDeque::new(),
-            tracks: [Track::default(); 2],
+            tracks: vec![Track::default(); candidates.len()],
+            candidates,
+            history_horizons: HISTORY_HORIZONS,
+            min_history: MIN_HISTORY_HORIZONS,
         }
+    }
+
+    /// The learned motion fitted over `history` horizons, once it has `least`.
+    pub fn fitted_over(mut self, history: usize, least: usize) -> Self {
+        self.history_horizons = history.max(1);
+        self.min_history = least.clamp(1, self.history_horizons);
+        self
     }
 
     /// Record tick `tick`'s fit (`None` when there was none), score the forecasts
@@ -138,29 +187,53 @@ impl CoefficientDynamics {
     ) -> Option<CoefficientForecast> {
         let now = in_standard_phase(b?);
         self.score(tick, &now, score);
-        let oldest = tick.saturating_sub(HISTORY_HORIZONS * self.horizon_ticks);
+        let oldest = tick.saturating_sub(self.history_horizons * self.horizon_ticks);
         self.history.push_back((tick, now.clone()));
         while self.history.front().is_some_and(|h| h.0 < oldest) {
             self.history.pop_front();
         }
-        let forecasts = [Some(now), self.learned_forecast(tick)];
-        let best = (0..METHODS.len())
+        let mut forecasts = Vec::with_capacity(self.candidates.len());
+        for i in 0..self.candidates.len() {
+            let f = match &mut self.candidates[i] {
+                Candidate::Persistence => Some(now.clone()),
+                Candidate::Filter(k) => {
+                    k.observe(tick, &now);
+                    k.forecast(1.0)
+                }
+                Candidate::Motion => None,
+            };
+            let f = match self.candidates[i] {
+                Candidate::Motion => self.learned_forecast(tick),
+                _ => f,
+            };
+            // A forecast that is not finite is no candidate (persistence always is).
+            forecasts.push(f.filter(|f| f.iter().flatten().all(|v| v.is_finite())));
+        }
+        let best = (0..self.candidates.len())
             .filter(|&i| forecasts[i].is_some() && self.tracks[i].scores >= MIN_SCORES)
-            .min_by(|&a, &b| {
-                let charged = |i: usize| {
-                    let margin = if METHODS[i] == Method::Persistence { 1.0 } else { SWITCH_MARGIN };
-                    margin * self.tracks[i].error.unwrap_or(f64::INFINITY)
-                };
-                charged(a).total_cmp(&charged(b))
-            })
+            .min_by(|&a, &b| self.charged(a).total_cmp(&self.charged(b)))
             .unwrap_or(0);
         let out = CoefficientForecast {
             b: forecasts[best].clone().expect("the chosen method has a forecast"),
-            method: METHODS[best],
+            method: self.candidates[best].method(),
             spread: self.tracks[best].spread.map(|e| (0.5 * e).sqrt()),
         };
         self.pending.push_back(Pending { due: tick + self.horizon_ticks, forecasts });
         Some(out)
+    }
+
+    /// Forget the history the motion is learned from (the fits changed model, and
+    /// a motion fitted across the change learns the jump). The filters, whose memory
+    /// is short, ride it out; the scores and the forecasts awaiting them are kept.
+    pub fn restart(&mut self) {
+        self.history.clear();
+        self.omega = None;
+    }
+
+    /// Candidate `i`'s running score, charged [`SWITCH_MARGIN`] unless persistence.
+    fn charged(&self, i: usize) -> f64 {
+        let margin = if i == 0 { 1.0 } else { SWITCH_MARGIN };
+        margin * self.tracks[i].error.unwrap_or(f64::INFINITY)
     }
 
     fn score(&mut self, tick: usize, now: &[[f64; 2]], score: impl Fn(&[[f64; 2]], &[[f64; 2]]) -> f64) {
@@ -182,7 +255,7 @@ impl CoefficientDynamics {
     /// The fitted motion one horizon after `tick`, once the history is long enough.
     fn learned_forecast(&mut self, tick: usize) -> Option<Coefficients> {
         let first = self.history.front()?.0;
-        if tick - first < MIN_HISTORY_HORIZONS * self.horizon_ticks || self.history.len() < 8 {
+        if tick - first < self.min_history * self.horizon_ticks || self.history.len() < 8 {
             return None;
         }
         let samples = MotionSamples::new(&self.history, tick, self.horizon_ticks, 1);
@@ -397,6 +470,43 @@ mod tests {
     }
 
     #[test]
+    fn a_filter_candidate_takes_over_a_steady_drift() {
+        use crate::estimation::kalman::{CoefficientFilter, Motion};
+        // The centre drifts by 0.2 m a tick: persistence errs by 4 m at 20 ticks,
+        // the constant-velocity filter by nothing once its start is forgotten.
+        let truth = |t: f64| circle(3.0 + 0.2 * t, 40.0);
+        let filter = CoefficientFilter::new(Motion::ConstantVelocity, 0.1, 20);
+        let mut d = CoefficientDynamics::with_candidates(20, false, vec![filter]);
+        let mut last = None;
+        for k in 0..200 {
+            last = d.observe(k, Some(&truth(k as f64)), curve_distance_sq);
+        }
+        let f = last.unwrap();
+        assert_eq!(f.method, Method::Kalman);
+        assert!(curve_distance_sq(&f.b, &truth(219.0)).sqrt() < 1e-6);
+        // The spread still remembers the first forecasts, made before the filter had
+        // a velocity (measured 0.46 m); persistence's is 4 m / √2 per coordinate.
+        assert!(f.spread.unwrap() < 0.25 * 4.0 / 2f64.sqrt(), "{:?}", f.spread);
+    }
+
+    #[test]
+    fn a_restart_forgets_the_motion_but_not_the_scores() {
+        let truth = |t: f64| circle(3.0 + 0.2 * t, 40.0);
+        let mut d = CoefficientDynamics::new(20).fitted_over(6, 1);
+        for k in 0..100 {
+            d.observe(k, Some(&truth(k as f64)), curve_distance_sq);
+        }
+        let scores = d.tracks[1].scores;
+        d.restart();
+        // Until a horizon of new history, persistence (the scores are kept).
+        for k in 100..115 {
+            let f = d.observe(k, Some(&truth(k as f64)), curve_distance_sq).unwrap();
+            assert_eq!(f.method, Method::Persistence);
+        }
+        assert_eq!(d.tracks[1].scores, scores + 15);
+    }
+
+    #[test]
     fn a_still_boundary_gives_a_still_forecast() {
         let mut d = CoefficientDynamics::new(6);
         for k in 0..100 {
@@ -417,9 +527,9 @@ mod tests {
             centre += ((rng >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2.0;
             let f = d.observe(k, Some(&circle(centre, 10.0)), curve_distance_sq).unwrap();
             // The motion is charged SWITCH_MARGIN times its score.
-            let chosen = METHODS.iter().position(|m| *m == f.method).unwrap();
+            let chosen = d.candidates.iter().position(|c| c.method() == f.method).unwrap();
             let charged = |i: usize| d.tracks[i].error.map(|e| if i == 0 { e } else { SWITCH_MARGIN * e });
-            let best = (0..METHODS.len())
+            let best = (0..d.candidates.len())
                 .filter(|&i| d.tracks[i].scores >= MIN_SCORES)
                 .filter_map(charged)
                 .fold(f64::INFINITY, f64::min);

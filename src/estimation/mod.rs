@@ -8,6 +8,7 @@
 //! - `fusion`: the ring protocol of Sec. 5.4 that sums the windows;
 //! - `curve`: a solved fit, evaluated at any t with its predictive σ;
 //! - `dynamics`: forecasting by the learned motion of the curve's coefficients;
+//! - `kalman`: a Kalman filter of the coefficients, a forecast candidate of `dynamics`;
 //! - `baseline`: the polygon-through-the-last-lap comparison;
 //! - `samples_csv`: reading `t,s,x,y` samples for `boundary-fleet fit`;
 //! - `user_fit`: the fit that `boundary-fleet fit` and Python's `fit` make of them.
@@ -20,6 +21,7 @@ pub mod dynamics;
 pub mod fusion;
 pub mod gps_bias;
 pub mod information;
+pub mod kalman;
 pub mod rls;
 pub mod samples_csv;
 pub mod user_fit;

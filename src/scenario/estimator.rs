@@ -14,6 +14,12 @@ pub enum ForecastModel {
     /// Whichever of persistence, the learned motion of the curve's Fourier
     /// coefficients and the polynomial has forecast best lately (`estimation::dynamics`).
     Dynamics,
+    /// As `dynamics`, the motion learned over ten horizons, from at least one,
+    /// and learned anew when the fit's time degree changes.
+    Motion,
+    /// As `motion`, with a constant-velocity Kalman filter of the coefficients
+    /// (`estimation::kalman`) as a third candidate.
+    Kalman,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]

@@ -16,6 +16,7 @@ use crate::estimation::curve::fourier_curve;
 use crate::estimation::dynamics::{CoefficientDynamics, Method};
 use crate::estimation::fusion::FleetEstimator;
 use crate::estimation::gps_bias::RelativeBias;
+use crate::estimation::kalman::{CoefficientFilter, Motion};
 use crate::estimation::{CurveFit, Information, Sample};
 use crate::geometry::DVec2;
 use crate::metrics::delta;
@@ -26,6 +27,15 @@ pub const BAND_POINTS: usize = 160;
 /// Points of the curves the dynamics model's rolling-origin check compares: it only
 /// ranks two methods, so a coarser δ (a third of the cost) does.
 const SCORE_POINTS: usize = 64;
+
+/// History the `motion` and `kalman` models learn the motion over, in horizons:
+/// ten (300 s at 30 s) take in more than one period of the paper's breathing
+/// (209 s); with six, as `dynamics` has, the fit of less than a period wandered.
+const MOTION_HISTORY_HORIZONS: usize = 10;
+/// Memory of the `kalman` model's constant-velocity filter, in horizons (3 s at
+/// 30 s): the fits are smooth from tick to tick, and a longer memory lags the
+/// boundary (measured: 0.05–0.1 best, 0.5 worse than persistence).
+const FILTER_MEMORY_HORIZONS: f64 = 0.1;
 
 /// The fit made at one tick, with the curves the metrics score.
 pub struct Estimate {
@@ -96,6 +106,10 @@ pub struct EstimationStage {
     window: usize,
     current: Option<Estimate>,
     baseline: Option<Vec<DVec2>>,
+    /// Time degree of the last fit the forecast saw.
+    last_degree: Option<usize>,
+    /// Whether the learned motion restarts when the fit's degree changes.
+    restart_on_degree: bool,
 }
 
 impl EstimationStage {
@@ -111,8 +125,22 @@ impl EstimationStage {
             e.forgetting,
             per_robot as f64 * s.sample_period,
         );
-        let dynamics = (e.forecast_model == ForecastModel::Dynamics && horizon_ticks > 0)
-            .then(|| CoefficientDynamics::new(horizon_ticks));
+        let dynamics = match e.forecast_model {
+            _ if horizon_ticks == 0 => None,
+            ForecastModel::Polynomial => None,
+            ForecastModel::Dynamics => Some(CoefficientDynamics::new(horizon_ticks)),
+            ForecastModel::Motion => {
+                Some(CoefficientDynamics::new(horizon_ticks).fitted_over(MOTION_HISTORY_HORIZONS, 1))
+            }
+            ForecastModel::Kalman => {
+                let filter =
+                    CoefficientFilter::new(Motion::ConstantVelocity, FILTER_MEMORY_HORIZONS, horizon_ticks);
+                Some(
+                    CoefficientDynamics::with_candidates(horizon_ticks, true, vec![filter])
+                        .fitted_over(MOTION_HISTORY_HORIZONS, 1),
+                )
+            }
+        };
         let bias = e.relative_gps_bias.then(|| RelativeBias::new(s.robots(), per_robot));
         Self {
             estimator,
@@ -124,6 +152,8 @@ impl EstimationStage {
             window: e.window as usize,
             current: None,
             baseline: None,
+            last_degree: None,
+            restart_on_degree: matches!(e.forecast_model, ForecastModel::Motion | ForecastModel::Kalman),
         }
     }
 
@@ -166,6 +196,13 @@ impl EstimationStage {
             }
         }
         if let Some(d) = &mut self.dynamics {
+            // The early fits of lowered degree jump when the degree changes.
+            if let Some(e) = &self.current {
+                if self.restart_on_degree && self.last_degree.is_some_and(|g| g != e.degree) {
+                    d.restart();
+                }
+                self.last_degree = Some(e.degree);
+            }
             let b = self.current.as_ref().map(|e| e.fit.coefficients_at(t));
             // Forecasts are judged as curves, by δ against the fit at their time.
             let basis = self.estimator.basis();
