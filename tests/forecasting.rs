@@ -14,7 +14,7 @@ fn mean(s: &boundary_fleet::metrics::stats::StatsSummary) -> f64 {
 #[test]
 fn the_learned_motion_beats_persistence_and_the_polynomial_on_the_paper_boundary() {
     let mut s = common::scenario("paper-analytic");
-    assert_eq!(s.estimator.forecast_model, ForecastModel::Dynamics, "shipped with the learned motion");
+    assert_eq!(s.estimator.forecast_model, ForecastModel::Motion, "shipped with the learned motion");
     let learned = runner::run(&s, &RunOptions::default()).unwrap().summary;
     s.estimator.forecast_model = ForecastModel::Polynomial;
     let paper = runner::run(&s, &RunOptions::default()).unwrap().summary;
@@ -23,8 +23,10 @@ fn the_learned_motion_beats_persistence_and_the_polynomial_on_the_paper_boundary
     assert_eq!(learned.delta, paper.delta);
     let (f, p, poly) =
         (mean(&learned.forecast_delta), mean(&learned.persistence_delta), mean(&paper.forecast_delta));
-    // Measured: 11.4 % against persistence's 14.8 % and the polynomial's 18.8 %.
+    // Measured: 7.12 % against persistence's 14.8 % and the polynomial's 18.8 %
+    // ("dynamics", over six horizons and across the early fits' jumps: 11.4 %).
     assert!(f < 0.8 * p, "forecast {f}, persistence {p}");
+    assert!(f < 0.5 * p, "forecast {f}, persistence {p}");
     assert!(
         paper.forecast_skill.unwrap() < 0.0,
         "the paper's extrapolation loses to persistence: {poly} vs {p}"
@@ -39,9 +41,29 @@ fn the_learned_motion_never_does_much_worse_than_persistence() {
     for name in ["advected-dye", "paper-analytic-boats", "fault-dropout"] {
         let out = runner::run(&common::scenario(name), &RunOptions::default()).unwrap().summary;
         let (f, p) = (mean(&out.forecast_delta), mean(&out.persistence_delta));
-        // Measured: 1.00, 1.00 and 0.73 of persistence.
+        // Measured: 1.00, 1.00 and 0.49 of persistence.
         assert!(f < 1.02 * p, "{name}: forecast {f}, persistence {p}");
     }
+}
+
+#[test]
+fn the_kalman_filter_forecasts_the_recorded_dye_best() {
+    // The recorded patch drifts steadily: a constant-velocity filter of the
+    // coefficients, chosen by the rolling-origin check, forecasts it best.
+    let mut s = common::scenario("recorded-dye");
+    assert_eq!(s.estimator.forecast_model, ForecastModel::Kalman, "shipped with the filter");
+    let kalman = runner::run(&s, &RunOptions::default()).unwrap().summary;
+    s.estimator.forecast_model = ForecastModel::Dynamics;
+    let dynamics = runner::run(&s, &RunOptions::default()).unwrap().summary;
+    assert_eq!(kalman.persistence_delta, dynamics.persistence_delta);
+    let (f, p, d) =
+        (mean(&kalman.forecast_delta), mean(&kalman.persistence_delta), mean(&dynamics.forecast_delta));
+    // Measured: 8.19 % against persistence's 14.1 % and the motion alone's 11.9 %.
+    assert!(f < 0.6 * p, "forecast {f}, persistence {p}");
+    assert!(f < 0.8 * d, "forecast {f}, the learned motion alone {d}");
+    // Its band, widened by the filter's recent errors, covers the truth: measured 98.2 %.
+    let coverage = mean(&kalman.forecast_band_coverage);
+    assert!((0.85..=1.0).contains(&coverage), "forecast band coverage {coverage}");
 }
 
 #[test]
