@@ -4,13 +4,13 @@
 mod common;
 
 use boundary_fleet::comms::{LinkModel, RingNetwork};
-use boundary_fleet::scenario::WireFormat;
 use boundary_fleet::estimation::fusion::fuse;
 use boundary_fleet::estimation::rls::Rls;
 use boundary_fleet::estimation::window::RobotWindow;
 use boundary_fleet::estimation::{Basis, FitError, Information, Sample, TimeScaling, batch};
 use boundary_fleet::geometry::DVec2;
 use boundary_fleet::metrics::delta;
+use boundary_fleet::scenario::WireFormat;
 use nalgebra::{Cholesky, DMatrix, DVector};
 use proptest::prelude::*;
 use std::f64::consts::TAU;
@@ -56,7 +56,10 @@ fn batch_rls_and_ring_fusion_agree_to_1e_9() {
         windows[k % 3].push(*s);
     }
     let mut ring = RingNetwork::new(3, LinkModel::ideal(0.0), 1);
-    let fused = fuse(1, &mut ring, |r| windows[r].information(), basis.dim(), 0.0, WireFormat::F64).0.solve(&basis).unwrap();
+    let fused = fuse(1, &mut ring, |r| windows[r].information(), basis.dim(), 0.0, WireFormat::F64)
+        .0
+        .solve(&basis)
+        .unwrap();
     assert!(rel_diff(fused.coefficients(), reference.coefficients()) < 1e-9);
     // Three hops, each a fixed-size message.
     assert_eq!(ring.traffic().messages, 3);

@@ -9,8 +9,8 @@ use boundary_fleet::estimation::fusion::FleetEstimator;
 use boundary_fleet::estimation::pass::FusionPass;
 use boundary_fleet::estimation::{Information, Sample};
 use boundary_fleet::geometry::DVec2;
-use boundary_fleet::runner::RunOutput;
 use boundary_fleet::metrics::delta;
+use boundary_fleet::runner::RunOutput;
 use boundary_fleet::scenario::{LinkOutage, NetworkConfig, Scenario, WireFormat};
 use boundary_fleet::simulation::Simulation;
 use std::collections::BTreeMap;
@@ -23,7 +23,8 @@ fn ideal_twin(s: &Scenario) -> Scenario {
 }
 
 fn mean_delta(out: &RunOutput, from: f64, to: f64) -> f64 {
-    let d: Vec<f64> = out.history.iter().filter(|r| r.t >= from && r.t < to).filter_map(|r| r.delta).collect();
+    let d: Vec<f64> =
+        out.history.iter().filter(|r| r.t >= from && r.t < to).filter_map(|r| r.delta).collect();
     assert!(!d.is_empty(), "no estimate in [{from}, {to})");
     d.iter().sum::<f64>() / d.len() as f64
 }

@@ -69,7 +69,8 @@ impl FleetEstimator {
         wire: WireFormat,
     ) -> (FusedPair, Option<f64>) {
         self.follow_clock(t);
-        let (info, back) = fuse(requester, ring, |r| self.windows[r].information(), self.basis.dim(), t, wire);
+        let (info, back) =
+            fuse(requester, ring, |r| self.windows[r].information(), self.basis.dim(), t, wire);
         (FusedPair { info, basis: self.basis }, back)
     }
 

@@ -143,7 +143,8 @@ impl Recorder {
         let mut list: Vec<Box<dyn LogSink>> = Vec::new();
         if let Some(path) = &sinks.rrd {
             let options = FileSinkOptions { write_footer: footer };
-            let sink = FileSink::with_options(path.clone(), options).map_err(|e| format!("{}: {e}", path.display()))?;
+            let sink = FileSink::with_options(path.clone(), options)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
             list.push(Box::new(sink));
         }
         if sinks.spawn {

@@ -134,7 +134,9 @@ impl Scenario {
         }
         self.estimator.validate().map_err(|e| e.within("estimator"))?;
         self.faults.validate(self.fleet.robots).map_err(|e| e.within("faults"))?;
-        self.network.validate(self.fleet.robots, self.faults.message_loss).map_err(|e| e.within("network"))?;
+        self.network
+            .validate(self.fleet.robots, self.faults.message_loss)
+            .map_err(|e| e.within("network"))?;
         self.recording.validate(self.dt, self.duration)
     }
 }

@@ -90,7 +90,10 @@ impl NetworkConfig {
             ));
         }
         if !(0.0..1.0).contains(&self.loss) {
-            return Err(InputError::arg("loss", format!("must be a probability in [0, 1) (got {})", self.loss)));
+            return Err(InputError::arg(
+                "loss",
+                format!("must be a probability in [0, 1) (got {})", self.loss),
+            ));
         }
         if self.loss > 0.0 && message_loss > 0.0 {
             return Err(InputError::arg(
@@ -166,8 +169,14 @@ gain = 0.1
             error("[network]\nbandwidth = 0.0\n"),
             "n.toml: network.bandwidth: must be a positive number of bit/s, or inf for unlimited (got 0)"
         );
-        assert_eq!(error("[network]\nloss = 1.0\n"), "n.toml: network.loss: must be a probability in [0, 1) (got 1)");
-        assert!(error("[network]\nlatency = -1.0\n").starts_with("n.toml: network.latency: must be a number between 0"));
+        assert_eq!(
+            error("[network]\nloss = 1.0\n"),
+            "n.toml: network.loss: must be a probability in [0, 1) (got 1)"
+        );
+        assert!(
+            error("[network]\nlatency = -1.0\n")
+                .starts_with("n.toml: network.latency: must be a number between 0")
+        );
         assert!(error("[network]\nwire = \"f16\"\n").contains("network.wire"));
         assert!(
             error("[faults]\nmessage_loss = 0.1\n[network]\nloss = 0.2\n")
