@@ -45,9 +45,17 @@ const MOTION_HISTORY_HORIZONS: usize = 10;
 /// boundary (measured: 0.05–0.1 best, 0.5 worse than persistence).
 const FILTER_MEMORY_HORIZONS: f64 = 0.1;
 
+/// Longest stretch, as a share of the window's span, that an old fit's time
+/// polynomial is carried past the pass it came from (after an outage, a quadratic
+/// carried half a window on is far worse than the boundary held where it was seen).
+pub const MAX_EXTRAPOLATION_SHARE: f64 = 0.25;
+
 /// The fit made at one tick, with the curves the metrics score.
 pub struct Estimate {
     pub t: f64,
+    /// When the curve is evaluated: `t`, or for an old fit at most
+    /// [`MAX_EXTRAPOLATION_SHARE`] of the window's span after its pass set off.
+    pub at: f64,
     pub fit: CurveFit,
     /// Time degree of the fit: N once every window is full, less before.
     pub degree: usize,
@@ -78,7 +86,7 @@ pub struct Estimate {
 impl Estimate {
     /// γ̂(t, ·) with the band's σ at `points` points.
     pub fn band(&self, points: usize) -> Vec<(DVec2, f64)> {
-        self.fit.curve_with_band(self.t, points, self.scatter)
+        self.fit.curve_with_band(self.at, points, self.scatter)
     }
 
     /// The forecast for t + horizon at `points` points.
@@ -89,7 +97,7 @@ impl Estimate {
     /// The forecast with its σ at `points` points.
     pub fn forecast_band(&self, points: usize) -> Vec<(DVec2, f64)> {
         match self.forecast_spread {
-            None => self.fit.curve_with_band(self.t + self.horizon, points, self.scatter),
+            None => self.fit.curve_with_band(self.at + self.horizon, points, self.scatter),
             Some(spread) => self.widened(&self.band(points), spread),
         }
     }
@@ -140,6 +148,8 @@ pub struct EstimationStage {
     samples_per_metre: f64,
     /// k, the fleet's window.
     window: usize,
+    /// The time one robot's window spans, s.
+    window_span: f64,
     current: Option<Estimate>,
     baseline: Option<Vec<DVec2>>,
     /// Time degree of the last fit the forecast saw.
@@ -192,6 +202,7 @@ impl EstimationStage {
             points: e.points as usize,
             horizon: horizon_ticks as f64 * tick_period,
             samples_per_metre: 1.0 / (s.fleet.speed * s.sample_period),
+            window_span: per_robot as f64 * s.sample_period,
             window: e.window as usize,
             current: None,
             baseline: None,
@@ -250,7 +261,7 @@ impl EstimationStage {
                 }
                 self.last_degree = Some(e.degree);
             }
-            let b = self.current.as_ref().map(|e| e.fit.coefficients_at(t));
+            let b = self.current.as_ref().map(|e| e.fit.coefficients_at(e.at));
             // Forecasts are judged as curves, by δ against the fit at their time.
             let basis = self.estimator.basis();
             let curve = |c: &[[f64; 2]]| fourier_curve(basis, c, SCORE_POINTS);
@@ -279,6 +290,11 @@ impl EstimationStage {
     fn start_pass(&mut self, t: f64, requester: usize, full: bool, perimeter: f64, ring: &mut RingNetwork) {
         if !covers_the_loop(self.estimator.samples(ring)) {
             self.newest = None;
+            return;
+        }
+        // One pass per requester at a time: behind a dead link, passes would queue up
+        // faster than they drain, and the backlog would outlast the outage.
+        if self.in_flight.iter().any(|p| p.pass.requester == requester) {
             return;
         }
         self.last_pass = Some(t);
@@ -323,17 +339,19 @@ impl EstimationStage {
         let (fit, degree, scatter) = solved?;
         let (full, age) = (arrived.pass.full, t - arrived.pass.pass.started);
         let perimeter = arrived.pass.perimeter;
+        let at = t.min(arrived.pass.pass.started + MAX_EXTRAPOLATION_SHARE * self.window_span);
         let mut e = Estimate {
             t,
+            at,
             degree,
             full_model: full,
-            curve: fit.curve(t, self.points),
+            curve: fit.curve(at, self.points),
             band: Vec::new(),
             forecast: Vec::new(),
             forecast_band: Vec::new(),
             forecast_method: Method::Polynomial,
             scatter,
-            forecast_coefficients: fit.coefficients_at(t + self.horizon),
+            forecast_coefficients: fit.coefficients_at(at + self.horizon),
             forecast_spread: None,
             age,
             horizon: self.horizon,

@@ -561,7 +561,7 @@ impl Simulation {
 
     /// γ̂ at the last tick's time, at `points` points.
     pub fn estimate(&self, points: usize) -> Option<Vec<DVec2>> {
-        self.last_estimate().map(|e| e.fit.curve(e.t, points))
+        self.last_estimate().map(|e| e.fit.curve(e.at, points))
     }
 
     /// γ̂ at the last tick's time with the band's σ at each point (where the
