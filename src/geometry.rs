@@ -119,11 +119,19 @@ pub fn resample_closed(poly: &[DVec2], n: usize) -> Vec<DVec2> {
     out
 }
 
-/// True if no two non-adjacent edges of the closed polygon cross (O(n²), for tests and checks).
+/// Above this many vertices, [`is_simple`] sweeps (geo's Bentley–Ottmann style
+/// `Intersections`) instead of testing every pair of edges.
+const BRUTE_FORCE_VERTICES: usize = 2000;
+
+/// True if no two non-adjacent edges of the closed polygon cross, and no two
+/// adjacent ones overlap.
 pub fn is_simple(poly: &[DVec2]) -> bool {
     let n = poly.len();
     if n < 3 {
         return false;
+    }
+    if n > BRUTE_FORCE_VERTICES {
+        return is_simple_by_sweep(poly);
     }
     for i in 0..n {
         let (a, b) = (poly[i], poly[(i + 1) % n]);
@@ -138,6 +146,35 @@ pub fn is_simple(poly: &[DVec2]) -> bool {
         }
     }
     true
+}
+
+/// One edge of a polygon, with its index, for the sweep.
+#[derive(Clone, Copy)]
+struct Edge {
+    index: usize,
+    line: geo::Line<f64>,
+}
+
+impl geo::algorithm::sweep::Cross for Edge {
+    type Scalar = f64;
+
+    fn line(&self) -> geo::Line<f64> {
+        self.line
+    }
+}
+
+/// [`is_simple`] for large polygons: only pairs of edges whose x-ranges overlap are
+/// tested. Adjacent edges touch at their shared vertex; anything more is a crossing.
+fn is_simple_by_sweep(poly: &[DVec2]) -> bool {
+    use geo::LineIntersection;
+    use geo::algorithm::sweep::Intersections;
+    let n = poly.len();
+    let coord = |p: DVec2| geo::Coord { x: p.x, y: p.y };
+    let edges = (0..n).map(|i| Edge { index: i, line: geo::Line::new(coord(poly[i]), coord(poly[(i + 1) % n])) });
+    Intersections::from_iter(edges).all(|(a, b, hit)| {
+        let adjacent = (a.index + 1) % n == b.index || (b.index + 1) % n == a.index;
+        adjacent && matches!(hit, LineIntersection::SinglePoint { is_proper: false, .. })
+    })
 }
 
 /// Wrap an angle to (-π, π].
@@ -185,6 +222,32 @@ mod tests {
     fn bow_tie_is_not_simple() {
         let bow = [DVec2::new(0.0, 0.0), DVec2::new(1.0, 1.0), DVec2::new(1.0, 0.0), DVec2::new(0.0, 1.0)];
         assert!(!is_simple(&bow));
+    }
+
+    #[test]
+    fn the_sweep_agrees_with_every_pair_of_edges() {
+        // A wavy star: simple; then with one vertex pulled across the far side.
+        let star = |n: usize| -> Vec<DVec2> {
+            (0..n)
+                .map(|k| {
+                    let a = k as f64 / n as f64 * std::f64::consts::TAU;
+                    let r = 1.0 + 0.3 * (7.0 * a).sin() + 0.05 * (91.0 * a).cos();
+                    DVec2::new(r * a.cos(), r * a.sin())
+                })
+                .collect()
+        };
+        for n in [40, 300, 2500] {
+            let simple = star(n);
+            assert!(is_simple_by_sweep(&simple), "n = {n}");
+            let mut crossed = simple.clone();
+            crossed[n / 3] = DVec2::new(-1.5, 0.1);
+            assert!(!is_simple_by_sweep(&crossed), "n = {n}");
+            if n <= BRUTE_FORCE_VERTICES {
+                assert!(is_simple(&simple) && !is_simple(&crossed), "n = {n}: every pair of edges");
+            }
+        }
+        // A million vertices (a contour CSV of a million rows): every pair would take hours.
+        assert!(is_simple(&star(1_000_000)));
     }
 
     #[test]

@@ -342,3 +342,44 @@ fn an_unknown_label_source_is_rejected_by_name() {
     assert!(!ok);
     assert_one_clear_line(&err, &path, "sampling.labels");
 }
+
+/// Peak resident memory of the finished child processes of this test binary, MB.
+fn children_peak_mb() -> f64 {
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: getrusage fills the struct it is given.
+    unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, &mut usage) };
+    usage.ru_maxrss as f64 / 1024.0
+}
+
+#[test]
+fn a_million_samples_are_fitted_in_bounded_memory() {
+    let dir = common::tempdir("fit-million");
+    // The circle of radius 3 + 0.1 t, a million times (42 MB of CSV).
+    let mut csv = String::with_capacity(45_000_000);
+    csv.push_str("t,s,x,y\n");
+    for k in 0..1_000_000u32 {
+        let t = k as f64 * 0.001;
+        let s = (k as f64 * 0.618_034) % 1.0;
+        let (r, a) = (3.0 + 0.1 * t, std::f64::consts::TAU * s);
+        csv.push_str(&format!("{t},{s},{:.9},{:.9}\n", r * a.cos(), r * a.sin()));
+    }
+    let path = dir.join("million.csv");
+    std::fs::write(&path, &csv).unwrap();
+    drop(csv);
+    let out = bin()
+        .arg("fit")
+        .arg(&path)
+        .args(["--fourier", "10", "--poly", "2", "--at", "500", "--points", "8"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    for (j, row) in text.lines().skip(1).enumerate() {
+        let v: Vec<f64> = row.split(',').map(|x| x.parse().unwrap()).collect();
+        let a = std::f64::consts::TAU * j as f64 / 8.0;
+        assert!((v[1] - 53.0 * a.cos()).abs() < 1e-5 && (v[2] - 53.0 * a.sin()).abs() < 1e-5, "{row}");
+    }
+    // The samples themselves are 32 MB; the batch SVD of 10⁶ × 63 would need 1.5 GB.
+    let peak = children_peak_mb();
+    assert!(peak < 400.0, "the fit's process peaked at {peak:.0} MB");
+}

@@ -52,3 +52,27 @@ fn dropout_relinks_the_ring_and_estimation_continues() {
     assert!(worst < 0.06, "worst δ after dropout {worst:.3}");
     assert!(out.history.last().unwrap().tracking_error.len() == 4);
 }
+
+/// Before a quiet robot left the piecewise boundary, a 30-s GPS outage of any one of
+/// five robots stretched its successor's piece by a lap: label errors of 70 m and
+/// δ mean 12–14 % for the rest of the run.
+#[test]
+fn a_gps_outage_leaves_the_labels_and_the_estimate_intact() {
+    use boundary_fleet::scenario::{GpsOutageFault, NetworkConfig};
+    let mut s = common::scenario("radio-ring");
+    s.network = NetworkConfig::default();
+    s.seed = 0;
+    // Robot 4 is the leader, whose s the others' labels start from.
+    for robot in [0, 2, 4] {
+        s.faults.gps_outage = vec![GpsOutageFault { robot, at: 180.0, duration: 30.0 }];
+        let out = common::run_with_history(&s);
+        let label = out.summary.label_error_m.mean.unwrap();
+        let (mean, max) = (out.summary.delta.mean.unwrap(), out.summary.delta.max.unwrap());
+        assert!(label < 2.5, "robot {robot}: label error mean {label:.2} m");
+        assert!(mean < 0.015 && max < 0.2, "robot {robot}: δ mean {mean:.4}, max {max:.4}");
+        // After it, as good as before.
+        let late: Vec<f64> = out.history.iter().filter(|r| r.t > 300.0).filter_map(|r| r.delta).collect();
+        let worst = late.iter().copied().fold(0.0, f64::max);
+        assert!(worst < 0.03, "robot {robot}: δ after the outage up to {worst:.4}");
+    }
+}

@@ -224,10 +224,6 @@ fn every_corner_of_the_fault_matrix_ends_with_a_valid_recording() {
         assert!(contents.entities.contains("metrics/estimate_age"), "corner {k}");
         assert!(out.summary.delta.mean.is_some(), "corner {k}: estimates were made");
         // Where a fit would be wild it is withheld: no δ in the hundreds of per cent.
-        // Not with a GPS outage: a member that stops reporting breaks the labels, on
-        // the ideal network too (README, "Ring network": a known defect of the sampler).
-        if !with_gps {
-            assert!(out.summary.delta.max.unwrap() < 1.0, "corner {k}: δ max {:?}", out.summary.delta.max);
-        }
+        assert!(out.summary.delta.max.unwrap() < 1.0, "corner {k}: δ max {:?}", out.summary.delta.max);
     }
 }

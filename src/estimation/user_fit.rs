@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use super::{Basis, CurveFit, Sample, TimeScaling, batch};
+use super::{Basis, CurveFit, Information, Sample, TimeScaling, batch};
 use crate::error::{InputError, InputResult, check_count};
 use crate::geometry::DVec2;
 
@@ -14,13 +14,27 @@ pub const MAX_FOURIER: i64 = 64;
 pub const MAX_POLY: i64 = 6;
 /// The most points one curve may be asked for.
 pub const MAX_POINTS: i64 = 100_000;
+/// Up to this many samples the fit is the batch SVD of the design matrix; above it,
+/// the information pair summed one sample at a time, in O(D²) memory: a million
+/// samples at D = 63 would need about 1.5 GB for the SVD.
+pub const BATCH_SAMPLES: usize = 20_000;
 
 /// Fit M = `fourier` harmonics and time degree N = `poly` to `samples`. `source` (the
 /// samples' file, if any) prefixes the message when the samples cannot carry the model.
 pub fn fit(samples: &[Sample], fourier: i64, poly: i64, source: Option<&Path>) -> InputResult<CurveFit> {
     let (fourier, poly) = check_orders(fourier, poly)?;
     let basis = Basis::new(fourier, poly, TimeScaling::covering(samples.iter().map(|s| s.t)));
-    batch::fit(&basis, samples, None).map_err(|e| InputError::new(source, None, e.to_string()))
+    let fit = if samples.len() > BATCH_SAMPLES {
+        let mut info = Information::zeros(basis.dim());
+        let mut scratch = Vec::new();
+        for s in samples {
+            info.add_sample(&basis, s, 1.0, &mut scratch);
+        }
+        info.solve_well_posed(&basis)
+    } else {
+        batch::fit(&basis, samples, None)
+    };
+    fit.map_err(|e| InputError::new(source, None, e.to_string()))
 }
 
 /// Check the model's orders (M, N) before any samples are read.
@@ -71,6 +85,29 @@ mod tests {
         assert_eq!(e.to_string(), "x[1]: must be a finite number (got NaN)");
         let s = samples_from_columns(&[0.0, 1.0], &[0.0, 0.5], &[1.0, 4.0], &[2.0, 3.0]).unwrap();
         assert_eq!(s[1], Sample { t: 1.0, s: 0.5, p: DVec2::new(4.0, 3.0) });
+    }
+
+    #[test]
+    fn many_samples_are_fitted_from_the_information_pair_as_the_batch_fits_them() {
+        let curve = |t: f64, s: f64| {
+            let a = std::f64::consts::TAU * s;
+            DVec2::new((20.0 + 0.01 * t) * a.cos() + 2.0 * (3.0 * a).sin(), (10.0 + 0.002 * t * t / 100.0) * a.sin())
+        };
+        let samples: Vec<Sample> = (0..BATCH_SAMPLES + 5000)
+            .map(|k| {
+                let (t, s) = (k as f64 * 0.01, (k as f64 * 0.618_034) % 1.0);
+                Sample { t, s, p: curve(t, s) }
+            })
+            .collect();
+        let streamed = fit(&samples, 4, 2, None).unwrap();
+        let basis = Basis::new(4, 2, TimeScaling::covering(samples.iter().map(|s| s.t)));
+        let batch = batch::fit(&basis, &samples, None).unwrap();
+        let diff = (streamed.coefficients() - batch.coefficients()).norm() / batch.coefficients().norm();
+        assert!(diff < 1e-9, "{diff}");
+        let p = streamed.curve(100.0, 8);
+        for (j, q) in p.iter().enumerate() {
+            assert!(q.distance(curve(100.0, j as f64 / 8.0)) < 1e-6);
+        }
     }
 
     #[test]

@@ -84,6 +84,9 @@ struct RobotSampler {
     cut_s: Option<f64>,
     /// Whether the predecessor's line crosses this robot's path (local enclosure).
     closed: bool,
+    /// Out of the piecewise boundary after going quiet (see [`CooperativeSampler::with_max_gap`]),
+    /// until its fresh path is cut again.
+    away: bool,
 }
 
 pub struct CooperativeSampler {
@@ -96,6 +99,17 @@ pub struct CooperativeSampler {
     /// Whether ż is the boundary's measured velocity (not just a direction), so that
     /// cuts may reach as far as the boundary has drifted ([`cut::find_cut_drifting`]).
     measured_zdot: bool,
+    /// After enclosure, a robot quiet for longer than this (a GPS outage) leaves the
+    /// piecewise boundary: its successor cuts at the robot before it, so that the
+    /// stretch stays covered, and it rejoins once its fresh path is cut again. Kept
+    /// in, its stale position would stretch its successor's piece by a lap.
+    max_gap: Option<f64>,
+    /// The ring's members and those away, as of the last period after enclosure.
+    last_layout: Option<(Vec<usize>, Vec<usize>)>,
+    /// A predecessor changed and some piece has not been cut since.
+    unsettled: bool,
+    /// ℓ when the pieces last closed up.
+    settled_total: f64,
     enclosed_at: Option<f64>,
     total_length: f64,
 }
@@ -109,6 +123,7 @@ impl CooperativeSampler {
             successor_length: 0.0,
             cut_s: None,
             closed: false,
+            away: false,
         };
         Self {
             robots: vec![r; robots],
@@ -116,6 +131,10 @@ impl CooperativeSampler {
             flags: Vec::new(),
             cut_radius,
             measured_zdot: false,
+            max_gap: None,
+            last_layout: None,
+            unsettled: false,
+            settled_total: 0.0,
             enclosed_at: None,
             total_length: 0.0,
         }
@@ -124,6 +143,17 @@ impl CooperativeSampler {
     /// Observations carry the boundary's measured velocity as ż. After enclosure a cut
     /// then reaches as far as the boundary has moved since the robot passed (before,
     /// the fixed radius keeps the far side of the region from being taken for a crossing).
+    /// Let robots that are quiet for more than `gap` s leave and rejoin the piecewise boundary.
+    pub fn with_max_gap(mut self, gap: f64) -> Self {
+        self.max_gap = Some(gap);
+        self
+    }
+
+    /// Whether robot i is out of the piecewise boundary, gone quiet.
+    pub fn is_away(&self, robot: usize) -> bool {
+        self.robots[robot].away
+    }
+
     pub fn with_measured_zdot(mut self) -> Self {
         self.measured_zdot = true;
         self
@@ -187,7 +217,7 @@ impl CooperativeSampler {
         let members: Vec<usize> = ring.members().to_vec();
         let mut new_points: Vec<usize> = Vec::new();
         let enclosed = self.enclosed_at.is_some();
-        let total = self.total_length;
+        let total = if self.unsettled { self.settled_total } else { self.total_length };
         for &i in &members {
             if let Some(obs) = observations[i] {
                 let r = &mut self.robots[i];
@@ -210,12 +240,32 @@ impl CooperativeSampler {
         if members.len() < 2 {
             return self.step_alone(&members, &new_points, events);
         }
+        if let (true, Some(gap)) = (enclosed, self.max_gap) {
+            for &i in &members {
+                let r = &mut self.robots[i];
+                if !r.away && r.latest.is_none_or(|o| now - o.t > gap) {
+                    r.away = true;
+                    r.path.clear();
+                    r.length = 0.0;
+                    r.cut_s = None;
+                }
+            }
+        }
 
-        // Each robot cuts its own path with its predecessor's ż line.
+        // Each robot cuts its own path with its predecessor's ż line (the nearest
+        // predecessor that is not away).
         let mut cuts = Vec::with_capacity(members.len());
         let drifting = self.measured_zdot && enclosed;
         for &i in &members {
-            let pred = ring.predecessor(i);
+            let mut pred = ring.predecessor(i);
+            while self.robots[pred].away && pred != i {
+                pred = ring.predecessor(pred);
+            }
+            if pred == i {
+                self.robots[i].closed = false;
+                cuts.push((i, None));
+                continue;
+            }
             let cut = self.robots[pred].latest.and_then(|z| {
                 let now = drifting.then_some(z.t);
                 find_cut_drifting(&self.robots[i].path, z.p, z.zdot, self.cut_radius, now)
@@ -243,8 +293,19 @@ impl CooperativeSampler {
             return self.initial_parameterization(now, &members, &cuts, ring);
         }
 
+        // A robot coming back is labelled from the next period on, once the cuts
+        // around it (robot 0's, which the leader's label leans on) include it.
+        let away_before: Vec<usize> = members.iter().copied().filter(|&i| self.robots[i].away).collect();
         for (i, cut) in &cuts {
             let r = &mut self.robots[*i];
+            if r.away {
+                // Back once its fresh path reaches its predecessor's line.
+                let fresh = r.latest.is_some_and(|o| self.max_gap.is_some_and(|gap| now - o.t <= gap));
+                if !(fresh && cut.is_some()) {
+                    continue;
+                }
+                r.away = false;
+            }
             if let Some(c) = cut {
                 let at = c.interpolate(&r.path);
                 r.cut_s = Some(at.s);
@@ -260,10 +321,43 @@ impl CooperativeSampler {
             self.robots[pred].successor_length = self.robots[i].length;
         }
         self.total_length = members.iter().map(|&i| self.robots[i].length).sum();
-        self.label_from_leader(now, &members, &new_points, ring)
+        new_points.retain(|i| !away_before.contains(i));
+        // When a robot's predecessor changes (a dropout, a robot gone quiet or back), its
+        // piece has no cut until the new predecessor reaches it, ℓ falls short of the
+        // loop, and every label after it in the token's order would be off: no labels
+        // until the pieces close up again.
+        // The leader is the last member that is not away; the token starts after it.
+        let Some(k) = members.iter().rposition(|&i| !self.robots[i].away) else {
+            return Vec::new();
+        };
+        let order: Vec<usize> = members[k + 1..].iter().chain(&members[..=k]).copied().collect();
+        if self.max_gap.is_some() {
+            let away: Vec<usize> = members.iter().copied().filter(|&i| self.robots[i].away).collect();
+            if self.last_layout.as_ref().is_some_and(|(m, a)| *m != members || *a != away) {
+                self.unsettled = true;
+            }
+            self.last_layout = Some((members.clone(), away));
+            if self.unsettled && members.iter().all(|&i| self.robots[i].away || self.robots[i].closed) {
+                self.unsettled = false;
+            }
+            if self.unsettled {
+                // Their provisional s ran on a short ℓ; left on the path, they would
+                // hold the next labels up (s never decreases). The leader's ran on the
+                // last ℓ before, and carries the origin through.
+                for i in new_points.drain(..).filter(|&i| i != members[k]) {
+                    if let Some(p) = self.robots[i].path.back_mut() {
+                        p.s = f64::NAN;
+                    }
+                }
+            } else {
+                self.settled_total = self.total_length;
+            }
+        }
+        self.label_from_leader(now, &order, &new_points, ring)
     }
 
-    /// Eq. 5 re-applied every period, anchored at the leader (the last robot).
+    /// Eq. 5 re-applied every period, anchored at the leader: the last of `members`
+    /// (in ring order, the last member that is not away).
     ///
     /// The leader's own s advances by arc length, Δs = ‖Δz‖/ℓ. A token then goes
     /// round the ring from the leader carrying its s and the running sum of ℓ, so

@@ -19,11 +19,20 @@ impl ControlStage {
     }
 
     /// After a sample period: u_i = Y + K (ℓ_{i+1} − ℓ_i) for every ring member,
-    /// once the boundary is enclosed (before that, everyone cruises).
+    /// once the boundary is enclosed (before that, everyone cruises). A robot that is
+    /// away from the piecewise boundary, and its two neighbours, cruise: the arcs they
+    /// would compare are missing or doubled, and cruising keeps their spacing until
+    /// it is back.
     pub fn update_speeds(&mut self, sampler: &CooperativeSampler, ring: &RingNetwork) {
         if sampler.enclosed_at().is_some() {
             for &i in ring.members() {
-                self.speeds[i] = self.law.speed(sampler.length(i), sampler.successor_length(i));
+                let near_away =
+                    [ring.predecessor(i), i, ring.successor(i)].into_iter().any(|k| sampler.is_away(k));
+                self.speeds[i] = if near_away {
+                    self.law.cruise
+                } else {
+                    self.law.speed(sampler.length(i), sampler.successor_length(i))
+                };
             }
         }
     }

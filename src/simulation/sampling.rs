@@ -14,6 +14,10 @@ use crate::geometry::DVec2;
 use crate::sampling::{CooperativeSampler, Observation, SamplingEvent};
 use crate::scenario::{BoundaryVelocity, SamplingMode, Scenario};
 
+/// Sample periods a robot may miss before it leaves the piecewise boundary (see
+/// `CooperativeSampler::with_max_gap`).
+const MAX_MISSED_PERIODS: f64 = 4.0;
+
 pub struct SamplingStage {
     sampler: CooperativeSampler,
     zdot_mode: BoundaryVelocity,
@@ -38,11 +42,18 @@ impl SamplingStage {
         let n = s.robots();
         let cut_radius =
             4.0 * s.fleet.speed * s.sample_period + 3.0 * (s.sensing.gps_noise + s.sensing.gps_bias);
+        let sampler = match s.boundary_velocity() {
+            BoundaryVelocity::Measured => CooperativeSampler::new(n, cut_radius).with_measured_zdot(),
+            BoundaryVelocity::Perpendicular => CooperativeSampler::new(n, cut_radius),
+        };
+        // On the clock a robot misses periods only when its fix is gone; crossings come
+        // as the zig-zag brings them, and their gaps are the pattern's, not a fault's.
+        let sampler = match s.sampling.mode {
+            SamplingMode::Clock => sampler.with_max_gap(MAX_MISSED_PERIODS * s.sample_period),
+            SamplingMode::Crossings => sampler,
+        };
         Self {
-            sampler: match s.boundary_velocity() {
-                BoundaryVelocity::Measured => CooperativeSampler::new(n, cut_radius).with_measured_zdot(),
-                BoundaryVelocity::Perpendicular => CooperativeSampler::new(n, cut_radius),
-            },
+            sampler,
             zdot_mode: s.boundary_velocity(),
             mode: s.sampling.mode,
             last_fix: vec![None; n],
