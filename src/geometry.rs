@@ -170,7 +170,8 @@ fn is_simple_by_sweep(poly: &[DVec2]) -> bool {
     use geo::algorithm::sweep::Intersections;
     let n = poly.len();
     let coord = |p: DVec2| geo::Coord { x: p.x, y: p.y };
-    let edges = (0..n).map(|i| Edge { index: i, line: geo::Line::new(coord(poly[i]), coord(poly[(i + 1) % n])) });
+    let edges =
+        (0..n).map(|i| Edge { index: i, line: geo::Line::new(coord(poly[i]), coord(poly[(i + 1) % n])) });
     Intersections::from_iter(edges).all(|(a, b, hit)| {
         let adjacent = (a.index + 1) % n == b.index || (b.index + 1) % n == a.index;
         adjacent && matches!(hit, LineIntersection::SinglePoint { is_proper: false, .. })

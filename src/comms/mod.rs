@@ -88,11 +88,6 @@ impl LinkModel {
             .iter()
             .any(|&(p, q, from, until)| ((p, q) == (a, b) || (p, q) == (b, a)) && t >= from && t < until)
     }
-
-    /// Whether every message arrives the moment it is sent (losses aside).
-    pub fn is_instant(&self) -> bool {
-        self.latency == 0.0 && self.bandwidth.is_infinite() && self.outages.is_empty()
-    }
 }
 
 pub struct RingNetwork {
@@ -114,10 +109,6 @@ impl RingNetwork {
             traffic: Traffic::default(),
             links: BTreeMap::new(),
         }
-    }
-
-    pub fn model(&self) -> &LinkModel {
-        &self.model
     }
 
     pub fn members(&self) -> &[usize] {

@@ -91,7 +91,10 @@ mod tests {
     fn many_samples_are_fitted_from_the_information_pair_as_the_batch_fits_them() {
         let curve = |t: f64, s: f64| {
             let a = std::f64::consts::TAU * s;
-            DVec2::new((20.0 + 0.01 * t) * a.cos() + 2.0 * (3.0 * a).sin(), (10.0 + 0.002 * t * t / 100.0) * a.sin())
+            DVec2::new(
+                (20.0 + 0.01 * t) * a.cos() + 2.0 * (3.0 * a).sin(),
+                (10.0 + 0.002 * t * t / 100.0) * a.sin(),
+            )
         };
         let samples: Vec<Sample> = (0..BATCH_SAMPLES + 5000)
             .map(|k| {

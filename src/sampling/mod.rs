@@ -567,12 +567,12 @@ impl CooperativeSampler {
 /// A token once round the ring from `start` at `t`: n messages. Returns when it is
 /// home, or `None` if a hop dropped it.
 fn circulate(ring: &mut RingNetwork, start: usize, bytes: usize, t: f64) -> Option<f64> {
+    let mut hops = Vec::with_capacity(ring.len());
     let mut at = start;
-    let mut when = Some(t);
     for _ in 0..ring.len() {
         let next = ring.successor(at);
-        when = when.and_then(|t| ring.send(at, next, bytes, t));
+        hops.push((at, next));
         at = next;
     }
-    when
+    ring.relay(&hops, bytes, t)
 }

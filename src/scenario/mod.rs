@@ -208,10 +208,11 @@ fn key_at(text: &str, offset: usize) -> Option<String> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    const MINIMAL: &str = r#"
+    /// The least a scenario file must say; other sections' tests start from it too.
+    pub(crate) const MINIMAL: &str = r#"
 name = "t"
 duration = 10.0
 dt = 0.1

@@ -138,19 +138,7 @@ mod tests {
     use crate::scenario::Scenario;
     use std::path::Path;
 
-    const BASE: &str = r#"
-name = "t"
-duration = 10.0
-dt = 0.1
-sample_period = 1.0
-[boundary]
-kind = "analytic-paper"
-[fleet]
-robots = 3
-mode = "kinematic"
-speed = 5.0
-gain = 0.1
-"#;
+    const BASE: &str = crate::scenario::tests::MINIMAL;
 
     fn error(extra: &str) -> String {
         Scenario::from_toml(&format!("{BASE}{extra}"), Path::new("n.toml")).unwrap_err().to_string()
@@ -159,7 +147,7 @@ gain = 0.1
     #[test]
     fn the_default_is_the_ideal_network() {
         let s = Scenario::from_toml(BASE, Path::new("n.toml")).unwrap();
-        assert!(crate::comms::LinkModel::from_scenario(&s).is_instant());
+        assert_eq!(crate::comms::LinkModel::from_scenario(&s), crate::comms::LinkModel::ideal(0.0));
         assert_eq!(s.network.loss_with(s.faults.message_loss), 0.0);
     }
 
