@@ -42,6 +42,9 @@ fn radio_ring_stays_within_1_5x_of_the_ideal_network() {
     let rate = radio.network.bandwidth / 8.0;
     assert!(r.summary.ring_bytes_per_s <= rate * (1.0 + 1e-9), "{} B/s", r.summary.ring_bytes_per_s);
     assert!(r.summary.ring_resent > 0);
+    // Labels arrive late, but each sample is counted once.
+    let share = r.summary.labelled_share.unwrap();
+    assert!(share > 0.95 && share <= 1.0, "labelled share {share}");
     // f32 halves the fusion message: 8 576 bytes at D = 63.
     assert_eq!(Information::message_bytes(63, WireFormat::F32), 8576);
     assert_eq!(Information::message_bytes(63, WireFormat::F64), 17152);

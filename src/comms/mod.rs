@@ -177,14 +177,7 @@ impl RingNetwork {
     /// Hand a message round `hops` (from, to) in turn, each forwarding it when it
     /// arrives. Returns when it reaches the last, or `None` if a hop dropped it.
     pub fn relay(&mut self, hops: &[(usize, usize)], bytes: usize, at: f64) -> Option<f64> {
-        let mut t = Some(at);
-        for &(from, to) in hops {
-            t = match t {
-                Some(t) => self.send(from, to, bytes, t),
-                None => None,
-            };
-        }
-        t
+        hops.iter().try_fold(at, |t, &(from, to)| self.send(from, to, bytes, t))
     }
 
     /// No message will be handed over before `now` any more: close the links'

@@ -140,9 +140,6 @@ impl CooperativeSampler {
         }
     }
 
-    /// Observations carry the boundary's measured velocity as ż. After enclosure a cut
-    /// then reaches as far as the boundary has moved since the robot passed (before,
-    /// the fixed radius keeps the far side of the region from being taken for a crossing).
     /// Let robots that are quiet for more than `gap` s leave and rejoin the piecewise boundary.
     pub fn with_max_gap(mut self, gap: f64) -> Self {
         self.max_gap = Some(gap);
@@ -154,6 +151,9 @@ impl CooperativeSampler {
         self.robots[robot].away
     }
 
+    /// Observations carry the boundary's measured velocity as ż. After enclosure a cut
+    /// then reaches as far as the boundary has moved since the robot passed (before,
+    /// the fixed radius keeps the far side of the region from being taken for a crossing).
     pub fn with_measured_zdot(mut self) -> Self {
         self.measured_zdot = true;
         self
@@ -322,15 +322,15 @@ impl CooperativeSampler {
         }
         self.total_length = members.iter().map(|&i| self.robots[i].length).sum();
         new_points.retain(|i| !away_before.contains(i));
-        // When a robot's predecessor changes (a dropout, a robot gone quiet or back), its
-        // piece has no cut until the new predecessor reaches it, ℓ falls short of the
-        // loop, and every label after it in the token's order would be off: no labels
-        // until the pieces close up again.
         // The leader is the last member that is not away; the token starts after it.
         let Some(k) = members.iter().rposition(|&i| !self.robots[i].away) else {
             return Vec::new();
         };
         let order: Vec<usize> = members[k + 1..].iter().chain(&members[..=k]).copied().collect();
+        // When a robot's predecessor changes (a dropout, a robot gone quiet or back), its
+        // piece has no cut until the new predecessor reaches it, ℓ falls short of the
+        // loop, and every label after it in the token's order would be off: no labels
+        // until the pieces close up again.
         if self.max_gap.is_some() {
             let away: Vec<usize> = members.iter().copied().filter(|&i| self.robots[i].away).collect();
             if self.last_layout.as_ref().is_some_and(|(m, a)| *m != members || *a != away) {

@@ -114,7 +114,7 @@ impl Estimate {
 
 /// A fusion pass, and what the fleet knew when it set off.
 struct Pass {
-    pass: FusionPass,
+    fusion: FusionPass,
     /// Whether every window was full.
     full: bool,
     /// ℓ as the sampler measured it.
@@ -281,7 +281,7 @@ impl EstimationStage {
 
     /// Whether a fusion pass sets off at this tick.
     fn pass_due(&self, t: f64) -> bool {
-        // Half a step's slack, so that a period of whole ticks is kept exactly.
+        // A hair of slack, so that a period of whole ticks survives rounding.
         self.last_pass.is_none_or(|last| t - last >= self.fusion_period - 1e-9)
     }
 
@@ -294,29 +294,29 @@ impl EstimationStage {
         }
         // One pass per requester at a time: behind a dead link, passes would queue up
         // faster than they drain, and the backlog would outlast the outage.
-        if self.in_flight.iter().any(|p| p.pass.requester == requester) {
+        if self.in_flight.iter().any(|p| p.fusion.requester == requester) {
             return;
         }
         self.last_pass = Some(t);
         let pass = FusionPass::start(&mut self.estimator, t, requester, ring, self.wire);
-        self.in_flight.push(Pass { pass, full, perimeter });
+        self.in_flight.push(Pass { fusion: pass, full, perimeter });
     }
 
     /// Move the passes on their way up to `t` (and those due at `t`, if `inclusive`),
     /// and keep the newest that has come home.
     pub fn relay(&mut self, t: f64, inclusive: bool, ring: &mut RingNetwork) {
         for p in &mut self.in_flight {
-            p.pass.advance(&self.estimator, t, inclusive, ring);
+            p.fusion.advance(&self.estimator, t, inclusive, ring);
         }
         let mut k = 0;
         while k < self.in_flight.len() {
             let p = &self.in_flight[k];
-            if p.pass.is_lost() {
+            if p.fusion.is_lost() {
                 self.lost_passes += 1;
                 self.in_flight.remove(k);
-            } else if p.pass.home_at().is_some_and(|at| at <= t) {
+            } else if p.fusion.home_at().is_some_and(|at| at <= t) {
                 let p = self.in_flight.remove(k);
-                if self.newest.as_ref().is_none_or(|a| a.pass.pass.started < p.pass.started) {
+                if self.newest.as_ref().is_none_or(|a| a.pass.fusion.started < p.fusion.started) {
                     self.newest = Some(Arrived { pass: p, fit: None });
                 }
             } else {
@@ -337,9 +337,9 @@ impl EstimationStage {
         let arrived = self.newest.as_mut().expect("checked above");
         arrived.fit = Some(solved.clone());
         let (fit, degree, scatter) = solved?;
-        let (full, age) = (arrived.pass.full, t - arrived.pass.pass.started);
+        let (full, age) = (arrived.pass.full, t - arrived.pass.fusion.started);
         let perimeter = arrived.pass.perimeter;
-        let at = t.min(arrived.pass.pass.started + MAX_EXTRAPOLATION_SHARE * self.window_span);
+        let at = t.min(arrived.pass.fusion.started + MAX_EXTRAPOLATION_SHARE * self.window_span);
         let mut e = Estimate {
             t,
             at,
@@ -378,7 +378,7 @@ impl EstimationStage {
 
     /// A pass's fit at the degree its data support: (fit, degree, normal scatter).
     fn solve_pass(&self, pass: &Pass, ring: &RingNetwork) -> Option<(CurveFit, usize, f64)> {
-        let pair = &pass.pass.sum;
+        let pair = &pass.fusion.sum;
         let n = pair.basis.poly;
         if pass.full {
             let fit = self.estimator.solve(pair, n).ok()?;
@@ -394,7 +394,7 @@ impl EstimationStage {
         let fill = count / self.window as f64;
         let by_time = ((n + 1) as f64 * fill).floor() as usize;
         let highest = (laps.floor() as usize).checked_sub(1)?.min(by_time).min(n);
-        self.narrowest_fit(pass.pass.started, pair, highest, ring)
+        self.narrowest_fit(pass.fusion.started, pair, highest, ring)
     }
 
     /// Passes dropped on the way.

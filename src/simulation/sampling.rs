@@ -97,12 +97,14 @@ impl SamplingStage {
         let mut sampling_events = Vec::new();
         let was_enclosed = self.sampler.enclosed_at().is_some();
         let labelled = self.sampler.step(t, &obs, ring, &mut sampling_events);
-        let labelled = self.deliver(t, labelled);
-        self.labelled += labelled.len();
         if was_enclosed {
+            // Counted when they get their s, not when the token delivers it: the share
+            // is of this period's samples.
             self.due_after_enclosure += ring.members().iter().filter(|&&i| obs[i].is_some()).count();
             self.labelled_after_enclosure += labelled.len();
         }
+        let labelled = self.deliver(t, labelled);
+        self.labelled += labelled.len();
         for e in sampling_events {
             let SamplingEvent::Enclosed { t: te } = e;
             events.push(Event::info(
