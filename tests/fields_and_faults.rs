@@ -76,3 +76,28 @@ fn a_gps_outage_leaves_the_labels_and_the_estimate_intact() {
         assert!(worst < 0.03, "robot {robot}: δ after the outage up to {worst:.4}");
     }
 }
+
+#[test]
+fn an_advected_patch_stays_within_its_vertex_budget() {
+    use boundary_fleet::scenario::BoundaryConfig;
+    let mut s = common::scenario("advected-dye");
+    let BoundaryConfig::Advected { max_vertices, .. } = &mut s.boundary else {
+        panic!("advected-dye is advected")
+    };
+    *max_vertices = 300;
+    let mut f = field::from_scenario(&s).unwrap();
+    let (mut most, mut t) = (0, 0.0);
+    let first_perimeter = boundary_fleet::geometry::perimeter(&f.polygon(0.0));
+    let mut last_perimeter = first_perimeter;
+    while t <= 3600.0 {
+        f.advance_to(t);
+        let poly = f.polygon(t);
+        most = most.max(poly.len());
+        last_perimeter = boundary_fleet::geometry::perimeter(&poly);
+        t += 60.0;
+    }
+    // Unbudgeted, this hour takes the contour from 393 to about 1 400 vertices.
+    assert!(most <= 330, "{most} vertices, budget 300");
+    // The flow still draws the patch out; the budget only coarsens it.
+    assert!(last_perimeter > 2.0 * first_perimeter, "{last_perimeter} vs {first_perimeter}");
+}

@@ -3,7 +3,13 @@
 //! The contour is a polyline of material points moved with RK4. Where the flow
 //! stretches a segment beyond `max_segment`, a midpoint is inserted, so the
 //! contour keeps resolving the filaments the flow draws out. Very short segments
-//! are merged to bound the vertex count. The contour advances in fixed steps of
+//! are merged to bound the vertex count.
+//!
+//! A chaotic flow draws a material line out exponentially: on `advected-dye` the
+//! contour is 3.5 times as long after an hour, 24 times after four. Past
+//! `max_vertices` the spacing grows with the length instead, so the vertex count
+//! (and memory and time per step) stay bounded: filaments thinner than the spacing
+//! are then no longer resolved, much as diffusion would smear real dye. The contour advances in fixed steps of
 //! [`CONTOUR_STEP`] seconds; queries in between use the latest contour.
 
 use super::BoundaryField;
@@ -26,6 +32,7 @@ pub fn circle(center: DVec2, radius: f64, n: usize) -> Vec<DVec2> {
 pub struct AdvectedField {
     flow: CellularFlow,
     max_segment: f64,
+    max_vertices: usize,
     current_factor: f64,
     t: f64,
     points: Vec<DVec2>,
@@ -33,10 +40,16 @@ pub struct AdvectedField {
 }
 
 impl AdvectedField {
-    pub fn new(initial: Vec<DVec2>, flow: CellularFlow, max_segment: f64, current_factor: f64) -> Self {
+    pub fn new(
+        initial: Vec<DVec2>,
+        flow: CellularFlow,
+        max_segment: f64,
+        max_vertices: usize,
+        current_factor: f64,
+    ) -> Self {
         let contour = Contour::new(initial);
-        let mut field =
-            Self { flow, max_segment, current_factor, t: 0.0, points: contour.vertices().to_vec(), contour };
+        let points = contour.vertices().to_vec();
+        let mut field = Self { flow, max_segment, max_vertices, current_factor, t: 0.0, points, contour };
         field.refine();
         field.contour = Contour::new(field.points.clone());
         field
@@ -61,7 +74,9 @@ impl AdvectedField {
     }
 
     fn refine(&mut self) {
-        let max = self.max_segment;
+        // Segments average about half the longest; past the budget they lengthen.
+        let max =
+            self.max_segment.max(2.0 * crate::geometry::perimeter(&self.points) / self.max_vertices as f64);
         let min = 0.2 * max;
         let n = self.points.len();
         let mut out = Vec::with_capacity(n + n / 8);

@@ -76,6 +76,7 @@ pub fn from_scenario(scenario: &Scenario) -> InputResult<Box<dyn BoundaryField>>
             period,
             origin,
             max_segment,
+            max_vertices,
             current_factor,
         } => {
             let flow = cellular_flow::CellularFlow {
@@ -97,7 +98,7 @@ pub fn from_scenario(scenario: &Scenario) -> InputResult<Box<dyn BoundaryField>>
                 }
             };
             let max_seg = max_segment.unwrap_or(crate::geometry::perimeter(&initial) / 256.0);
-            Box::new(AdvectedField::new(initial, flow, max_seg, *current_factor))
+            Box::new(AdvectedField::new(initial, flow, max_seg, *max_vertices as usize, *current_factor))
         }
     })
 }

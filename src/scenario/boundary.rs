@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{check_finite2, default_period, one};
-use crate::error::{InputError, InputResult, check_positive, check_range};
+use crate::error::{InputError, InputResult, check_count, check_positive, check_range};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
@@ -61,10 +61,19 @@ pub enum BoundaryConfig {
         /// Longest contour segment before a point is inserted, m.
         #[serde(default)]
         max_segment: Option<f64>,
+        /// Most contour vertices; past it the spacing grows with the contour's length.
+        #[serde(default = "default_max_vertices")]
+        max_vertices: i64,
         /// Fraction of the flow that acts on the boats as water current (0..=1).
         #[serde(default = "one")]
         current_factor: f64,
     },
+}
+
+/// Contour vertices of an advected patch before it is coarsened: far above what a
+/// shipped run reaches (about 470 at 420 s, 500 at 600 s on `advected-dye`).
+fn default_max_vertices() -> i64 {
+    4000
 }
 
 impl BoundaryConfig {
@@ -97,6 +106,7 @@ impl BoundaryConfig {
                 period,
                 origin,
                 max_segment,
+                max_vertices,
                 current_factor,
             } => {
                 validate_patch(center, radius, polygon)?;
@@ -108,6 +118,7 @@ impl BoundaryConfig {
                 if let Some(m) = max_segment {
                     check_positive("max_segment", *m)?;
                 }
+                check_count("max_vertices", *max_vertices, 16, 1_000_000)?;
                 check_range("current_factor", *current_factor, 0.0, 1.0)?;
             }
         }
