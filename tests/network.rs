@@ -229,4 +229,15 @@ fn every_corner_of_the_fault_matrix_ends_with_a_valid_recording() {
         // Where a fit would be wild it is withheld: no δ in the hundreds of per cent.
         assert!(out.summary.delta.max.unwrap() < 1.0, "corner {k}: δ max {:?}", out.summary.delta.max);
     }
+    // The README matrix's three dropouts at its random times, on a lossless radio: the
+    // last two robots' f32 pair was once solved, ill-conditioned, to δ of 10⁴ %.
+    let mut s = base.clone();
+    s.faults.dropout = [(1, 118.1), (2, 234.0), (3, 191.4)]
+        .into_iter()
+        .map(|(robot, at)| DropoutFault { robot, at })
+        .collect();
+    s.network.loss = 0.0;
+    s.seed = 0;
+    let out = common::run_with_history(&s);
+    assert!(out.summary.delta.max.unwrap() < 1.0, "δ max {:?}", out.summary.delta.max);
 }

@@ -132,6 +132,16 @@ impl Information {
         }
     }
 
+    /// (smallest / largest pivot of P's Cholesky factor)², about 1 / cond(P); 0 if P
+    /// has no factor.
+    pub fn pivot_ratio(&self) -> f64 {
+        let Some(ch) = Cholesky::new(self.p.clone()) else { return 0.0 };
+        let l = ch.l_dirty();
+        let pivots = (0..l.nrows()).map(|i| l[(i, i)].abs());
+        let (lo, hi) = pivots.fold((f64::INFINITY, 0.0f64), |(lo, hi), x| (lo.min(x), hi.max(x)));
+        if hi > 0.0 { (lo / hi).powi(2) } else { 0.0 }
+    }
+
     /// Factor P, adding the documented tiny ridge if it is numerically singular.
     pub fn factor(&self) -> Result<(Cholesky<f64, Dyn>, f64), FitError> {
         let d = self.dim();

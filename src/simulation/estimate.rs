@@ -30,6 +30,8 @@ use crate::scenario::{ForecastModel, Scenario, WireFormat};
 
 /// Points at which the band (and the forecast's) is evaluated, drawn and scored.
 pub const BAND_POINTS: usize = 160;
+/// Least 1 / cond(P) of a pair sent in f32 that is solved (see `solve_pass`).
+const F32_MIN_PIVOT_RATIO: f64 = 1e-6;
 /// Widest band σ, as a share of the boundary's length, of an estimate that is made.
 pub const MAX_BAND_SHARE: f64 = 0.1;
 /// Points of the curves the dynamics model's rolling-origin check compares: it only
@@ -380,6 +382,13 @@ impl EstimationStage {
     fn solve_pass(&self, pass: &Pass, ring: &RingNetwork) -> Option<(CurveFit, usize, f64)> {
         let pair = &pass.fusion.sum;
         let n = pair.basis.poly;
+        // Rounded to f32 on the way, P carries about 6e-8 of relative error, which a
+        // condition number of 1e6 turns into a curve that is anything (δ of 10⁴ % was
+        // seen with two robots left); and the residual, Σ|y|² − tr(Cᵀq), loses all its
+        // digits, so the band would not show it.
+        if self.wire == WireFormat::F32 && pair.info.pivot_ratio() < F32_MIN_PIVOT_RATIO {
+            return None;
+        }
         if pass.full {
             let fit = self.estimator.solve(pair, n).ok()?;
             let scatter = fit.normal_scatter(self.estimator.samples(ring));
