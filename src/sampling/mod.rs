@@ -240,39 +240,10 @@ impl CooperativeSampler {
         if members.len() < 2 {
             return self.step_alone(&members, &new_points, events);
         }
-        if let (true, Some(gap)) = (enclosed, self.max_gap) {
-            for &i in &members {
-                let r = &mut self.robots[i];
-                if !r.away && r.latest.is_none_or(|o| now - o.t > gap) {
-                    r.away = true;
-                    r.path.clear();
-                    r.length = 0.0;
-                    r.cut_s = None;
-                }
-            }
+        if enclosed {
+            self.mark_quiet_away(now, &members);
         }
-
-        // Each robot cuts its own path with its predecessor's ż line (the nearest
-        // predecessor that is not away).
-        let mut cuts = Vec::with_capacity(members.len());
-        let drifting = self.measured_zdot && enclosed;
-        for &i in &members {
-            let mut pred = ring.predecessor(i);
-            while self.robots[pred].away && pred != i {
-                pred = ring.predecessor(pred);
-            }
-            if pred == i {
-                self.robots[i].closed = false;
-                cuts.push((i, None));
-                continue;
-            }
-            let cut = self.robots[pred].latest.and_then(|z| {
-                let now = drifting.then_some(z.t);
-                find_cut_drifting(&self.robots[i].path, z.p, z.zdot, self.cut_radius, now)
-            });
-            self.robots[i].closed = cut.is_some();
-            cuts.push((i, cut));
-        }
+        let cuts = self.find_cuts(&members, ring, enclosed);
 
         if self.enclosed_at.is_none() {
             // The AND token goes once round the ring; the fleet has enclosed the
@@ -327,33 +298,77 @@ impl CooperativeSampler {
             return Vec::new();
         };
         let order: Vec<usize> = members[k + 1..].iter().chain(&members[..=k]).copied().collect();
-        // When a robot's predecessor changes (a dropout, a robot gone quiet or back), its
-        // piece has no cut until the new predecessor reaches it, ℓ falls short of the
-        // loop, and every label after it in the token's order would be off: no labels
-        // until the pieces close up again.
-        if self.max_gap.is_some() {
-            let away: Vec<usize> = members.iter().copied().filter(|&i| self.robots[i].away).collect();
-            if self.last_layout.as_ref().is_some_and(|(m, a)| *m != members || *a != away) {
-                self.unsettled = true;
-            }
-            self.last_layout = Some((members.clone(), away));
-            if self.unsettled && members.iter().all(|&i| self.robots[i].away || self.robots[i].closed) {
-                self.unsettled = false;
-            }
-            if self.unsettled {
-                // Their provisional s ran on a short ℓ; left on the path, they would
-                // hold the next labels up (s never decreases). The leader's ran on the
-                // last ℓ before, and carries the origin through.
-                for i in new_points.drain(..).filter(|&i| i != members[k]) {
-                    if let Some(p) = self.robots[i].path.back_mut() {
-                        p.s = f64::NAN;
-                    }
+        if self.max_gap.is_some() && self.unsettled_after_change(&members) {
+            // Their provisional s ran on a short ℓ; left on the path, they would hold
+            // the next labels up (s never decreases). The leader's ran on the last ℓ
+            // before, and carries the origin through.
+            for i in new_points.drain(..).filter(|&i| i != members[k]) {
+                if let Some(p) = self.robots[i].path.back_mut() {
+                    p.s = f64::NAN;
                 }
-            } else {
-                self.settled_total = self.total_length;
             }
         }
         self.label_from_leader(now, &order, &new_points, ring)
+    }
+
+    /// After enclosure: members quiet for longer than `max_gap` leave the piecewise
+    /// boundary (their path and piece are dropped).
+    fn mark_quiet_away(&mut self, now: f64, members: &[usize]) {
+        let Some(gap) = self.max_gap else { return };
+        for &i in members {
+            let r = &mut self.robots[i];
+            if !r.away && r.latest.is_none_or(|o| now - o.t > gap) {
+                r.away = true;
+                r.path.clear();
+                r.length = 0.0;
+                r.cut_s = None;
+            }
+        }
+    }
+
+    /// Each robot's cut of its own path by its predecessor's ż line (the nearest
+    /// predecessor that is not away); sets `closed`.
+    fn find_cuts(
+        &mut self,
+        members: &[usize],
+        ring: &RingNetwork,
+        enclosed: bool,
+    ) -> Vec<(usize, Option<cut::Cut>)> {
+        let drifting = self.measured_zdot && enclosed;
+        let mut cuts = Vec::with_capacity(members.len());
+        for &i in members {
+            let mut pred = ring.predecessor(i);
+            while self.robots[pred].away && pred != i {
+                pred = ring.predecessor(pred);
+            }
+            let line = if pred == i { None } else { self.robots[pred].latest };
+            let cut = line.and_then(|z| {
+                let now = drifting.then_some(z.t);
+                find_cut_drifting(&self.robots[i].path, z.p, z.zdot, self.cut_radius, now)
+            });
+            self.robots[i].closed = cut.is_some();
+            cuts.push((i, cut));
+        }
+        cuts
+    }
+
+    /// When a robot's predecessor changes (a dropout, a robot gone quiet or back), its
+    /// piece has no cut until the new predecessor reaches it, ℓ falls short of the
+    /// loop, and every label after it in the token's order would be off. Whether that
+    /// is so now: from such a change until every piece is cut again.
+    fn unsettled_after_change(&mut self, members: &[usize]) -> bool {
+        let away: Vec<usize> = members.iter().copied().filter(|&i| self.robots[i].away).collect();
+        if self.last_layout.as_ref().is_some_and(|(m, a)| m != members || *a != away) {
+            self.unsettled = true;
+        }
+        self.last_layout = Some((members.to_vec(), away));
+        if self.unsettled && members.iter().all(|&i| self.robots[i].away || self.robots[i].closed) {
+            self.unsettled = false;
+        }
+        if !self.unsettled {
+            self.settled_total = self.total_length;
+        }
+        self.unsettled
     }
 
     /// Eq. 5 re-applied every period, anchored at the leader: the last of `members`
