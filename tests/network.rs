@@ -131,6 +131,7 @@ fn each_robot_adds_the_pair_it_holds_when_the_sum_reaches_it() {
         loss: 0.0,
         resend_timeout: 0.0,
         max_resends: 0,
+        pass_timeout: None,
         outages: Vec::new(),
     };
     let mut ring = RingNetwork::new(3, link, 1);
@@ -240,4 +241,28 @@ fn every_corner_of_the_fault_matrix_ends_with_a_valid_recording() {
     s.seed = 0;
     let out = common::run_with_history(&s);
     assert!(out.summary.delta.max.unwrap() < 1.0, "δ max {:?}", out.summary.delta.max);
+}
+
+#[test]
+fn a_requester_gives_up_on_a_lost_pass_only_after_its_timeout() {
+    // Behind the 40-s outage, passes are dropped at their first copy (no resends,
+    // and no loss outside it); each requester learns of it only when its timeout
+    // runs out, and only then sets off another. So a requester loses at most one
+    // pass per timeout (and one more in flight when it began). A pass sets off
+    // every second, each requester's turn every 5 s, so a 2-s timeout holds
+    // nobody back.
+    let mut cut = common::scenario("radio-ring");
+    cut.network.loss = 0.0;
+    cut.network.max_resends = 0;
+    cut.network.outage.push(LinkOutage { between: [1, 2], at: 200.0, duration: 40.0 });
+    let lost = |timeout: f64| {
+        let mut s = cut.clone();
+        s.network.pass_timeout = Some(timeout);
+        common::run_with_history(&s).summary.fusion_passes_lost
+    };
+    let robots = cut.robots() as u64;
+    let (patient, hasty) = (lost(20.0), lost(2.0));
+    println!("passes lost: {patient} with a 20-s timeout, {hasty} with 2 s");
+    assert!(patient > 0 && patient <= robots * (40 / 20 + 2), "{patient} lost with a 20-s timeout");
+    assert!(hasty > 2 * patient, "{hasty} lost with a 2-s timeout, {patient} with 20 s");
 }

@@ -43,6 +43,8 @@ pub struct LinkModel {
     /// s from the end of a lost copy to its resend.
     pub resend_timeout: f64,
     pub max_resends: u32,
+    /// s after which a requester gives up on a pass; `None` = [`Self::pass_timeout`]'s default.
+    pub pass_timeout: Option<f64>,
     /// (robot, robot, from, until): both directions of that link are down.
     pub outages: Vec<(usize, usize, f64, f64)>,
 }
@@ -56,6 +58,7 @@ impl LinkModel {
             loss,
             resend_timeout: 0.0,
             max_resends: 10_000,
+            pass_timeout: None,
             outages: Vec::new(),
         }
     }
@@ -69,6 +72,7 @@ impl LinkModel {
             loss: n.loss_with(s.faults.message_loss),
             resend_timeout: n.resend_timeout,
             max_resends: n.max_resends as u32,
+            pass_timeout: n.pass_timeout,
             outages: n
                 .outage
                 .iter()
@@ -80,6 +84,16 @@ impl LinkModel {
     /// Seconds `bytes` occupy a link.
     pub fn transmit_time(&self, bytes: usize) -> f64 {
         if self.bandwidth.is_finite() { bytes as f64 * 8.0 / self.bandwidth } else { 0.0 }
+    }
+
+    /// How long a requester waits for a pass of `bytes` round `hops` links before it
+    /// gives up on it: the key, or twice the time the pass takes with one resend per
+    /// hop. The requester cannot tell a lost pass from a slow one until then.
+    pub fn pass_timeout(&self, hops: usize, bytes: usize) -> f64 {
+        self.pass_timeout.unwrap_or_else(|| {
+            let hop = 2.0 * self.transmit_time(bytes) + self.resend_timeout + self.latency;
+            2.0 * hops as f64 * hop
+        })
     }
 
     /// Whether the link between `a` and `b` is down at `t`.
@@ -188,6 +202,10 @@ impl RingNetwork {
         }
     }
 
+    pub fn model(&self) -> &LinkModel {
+        &self.model
+    }
+
     /// The most bytes any link carried in one second so far.
     pub fn peak_link_bytes_per_s(&self) -> f64 {
         self.links.values().map(Link::peak).fold(0.0, f64::max)
@@ -250,8 +268,19 @@ mod tests {
             loss,
             resend_timeout: 0.5,
             max_resends: 3,
+            pass_timeout: None,
             outages: vec![(0, 1, 10.0, 20.0)],
         }
+    }
+
+    #[test]
+    fn a_requester_waits_twice_a_pass_with_one_resend_per_hop() {
+        // 1000 bytes at 8000 bit/s: 1 s a copy; a hop with one resend takes
+        // 1 + 0.5 + 1 + 0.2 = 2.7 s; three hops, twice: 16.2 s.
+        assert!((radio(0.0).pass_timeout(3, 1000) - 16.2).abs() < 1e-12);
+        assert_eq!(LinkModel::ideal(0.3).pass_timeout(9, 17_152), 0.0);
+        let set = LinkModel { pass_timeout: Some(4.0), ..radio(0.0) };
+        assert_eq!(set.pass_timeout(3, 1000), 4.0);
     }
 
     #[test]

@@ -22,8 +22,9 @@ pub enum PassState {
     Travelling { to: usize, arrives: f64 },
     /// Back at the requester at `arrives`, with every member's pair.
     Home { arrives: f64 },
-    /// A hop dropped it, or a robot it needed left the ring.
-    Lost,
+    /// A hop dropped it, or a robot it needed left the ring, at `at` (which the
+    /// requester does not see: it gives up on the pass after a timeout).
+    Lost { at: f64 },
 }
 
 pub struct FusionPass {
@@ -65,7 +66,7 @@ impl FusionPass {
                 return;
             }
             if !ring.contains(self.requester) || !ring.contains(to) {
-                self.state = PassState::Lost;
+                self.state = PassState::Lost { at: arrives };
                 return;
             }
             if to == self.requester {
@@ -85,7 +86,7 @@ impl FusionPass {
         self.sum.info.put_on_wire(self.wire);
         self.state = match ring.send(from, to, self.bytes, at) {
             Some(arrives) => PassState::Travelling { to, arrives },
-            None => PassState::Lost,
+            None => PassState::Lost { at },
         };
     }
 
@@ -97,7 +98,16 @@ impl FusionPass {
         }
     }
 
-    pub fn is_lost(&self) -> bool {
-        self.state == PassState::Lost
+    /// When it was lost, if it was.
+    pub fn lost_at(&self) -> Option<f64> {
+        match self.state {
+            PassState::Lost { at } => Some(at),
+            _ => None,
+        }
+    }
+
+    /// Bytes of one of its messages.
+    pub fn message_bytes(&self) -> usize {
+        self.bytes
     }
 }

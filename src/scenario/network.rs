@@ -41,6 +41,11 @@ pub struct NetworkConfig {
     /// Seconds between two fusion passes; 0 = one per recording tick (the default).
     #[serde(default)]
     pub fusion_period: f64,
+    /// Seconds after which a requester gives up on a pass that has not come home and
+    /// may set off another; unset = twice a pass's time round the ring with one resend
+    /// per hop (0 on the ideal network).
+    #[serde(default)]
+    pub pass_timeout: Option<f64>,
     /// Scheduled link outages.
     #[serde(default)]
     pub outage: Vec<LinkOutage>,
@@ -73,6 +78,7 @@ impl Default for NetworkConfig {
             max_resends: default_max_resends(),
             wire: WireFormat::F64,
             fusion_period: 0.0,
+            pass_timeout: None,
             outage: Vec::new(),
         }
     }
@@ -104,6 +110,9 @@ impl NetworkConfig {
         check_range("resend_timeout", self.resend_timeout, 0.0, 3600.0)?;
         check_count("max_resends", self.max_resends, 0, 1_000_000)?;
         check_range("fusion_period", self.fusion_period, 0.0, 3600.0)?;
+        if let Some(timeout) = self.pass_timeout {
+            check_range("pass_timeout", timeout, 0.0, 86_400.0)?;
+        }
         for o in &self.outage {
             for r in o.between {
                 check_count("outage.between", r, 0, robots - 1)?;

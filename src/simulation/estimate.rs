@@ -121,6 +121,8 @@ struct Pass {
     full: bool,
     /// ℓ as the sampler measured it.
     perimeter: f64,
+    /// When its requester stops waiting for it.
+    gives_up_at: f64,
 }
 
 /// A pass that has arrived, and its fit once solved: (fit, degree, normal scatter),
@@ -294,14 +296,16 @@ impl EstimationStage {
             self.newest = None;
             return;
         }
-        // One pass per requester at a time: behind a dead link, passes would queue up
-        // faster than they drain, and the backlog would outlast the outage.
-        if self.in_flight.iter().any(|p| p.fusion.requester == requester) {
+        // One pass per requester at a time, until it gives up on it: behind a dead
+        // link, passes would queue up faster than they drain, and the backlog would
+        // outlast the outage.
+        if self.in_flight.iter().any(|p| p.fusion.requester == requester && t < p.gives_up_at) {
             return;
         }
         self.last_pass = Some(t);
         let pass = FusionPass::start(&mut self.estimator, t, requester, ring, self.wire);
-        self.in_flight.push(Pass { fusion: pass, full, perimeter });
+        let gives_up_at = t + ring.model().pass_timeout(ring.len(), pass.message_bytes());
+        self.in_flight.push(Pass { fusion: pass, full, perimeter, gives_up_at });
     }
 
     /// Move the passes on their way up to `t` (and those due at `t`, if `inclusive`),
@@ -313,9 +317,14 @@ impl EstimationStage {
         let mut k = 0;
         while k < self.in_flight.len() {
             let p = &self.in_flight[k];
-            if p.fusion.is_lost() {
-                self.lost_passes += 1;
-                self.in_flight.remove(k);
+            if let Some(at) = p.fusion.lost_at() {
+                // Only the timeout tells the requester.
+                if t >= at.max(p.gives_up_at) {
+                    self.lost_passes += 1;
+                    self.in_flight.remove(k);
+                } else {
+                    k += 1;
+                }
             } else if p.fusion.home_at().is_some_and(|at| at <= t) {
                 let p = self.in_flight.remove(k);
                 if self.newest.as_ref().is_none_or(|a| a.pass.fusion.started < p.fusion.started) {
