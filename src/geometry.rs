@@ -123,6 +123,25 @@ pub fn resample_closed(poly: &[DVec2], n: usize) -> Vec<DVec2> {
 /// `Intersections`) instead of testing every pair of edges.
 const BRUTE_FORCE_VERTICES: usize = 2000;
 
+/// The outline of a self-crossing polygon's region (every point it winds around,
+/// by the non-zero rule) with its holes filled: the largest piece's outer ring,
+/// counter-clockwise, and the whole region's area; `None` if it has no area.
+pub fn outer_outline(poly: &[DVec2]) -> Option<(Vec<DVec2>, f64)> {
+    use geo::algorithm::bool_ops::{FillRule, OpType};
+    use geo::{Area, BooleanOps, Coord, LineString, Polygon};
+    let ring: Vec<Coord<f64>> = poly.iter().map(|p| Coord { x: p.x, y: p.y }).collect();
+    let region = Polygon::new(LineString::new(ring), vec![]);
+    let empty = Polygon::new(LineString::new(vec![]), vec![]);
+    let pieces = region.boolean_op_with_fill_rule(&empty, OpType::Union, FillRule::NonZero);
+    let largest = pieces.0.iter().max_by(|a, b| a.unsigned_area().total_cmp(&b.unsigned_area()))?;
+    let mut outline: Vec<DVec2> = largest.exterior().coords().map(|c| DVec2::new(c.x, c.y)).collect();
+    if outline.len() > 1 && outline[0] == outline[outline.len() - 1] {
+        outline.pop();
+    }
+    make_ccw(&mut outline);
+    (outline.len() >= 3).then_some((outline, pieces.unsigned_area()))
+}
+
 /// True if no two non-adjacent edges of the closed polygon cross, and no two
 /// adjacent ones overlap.
 pub fn is_simple(poly: &[DVec2]) -> bool {
@@ -198,6 +217,35 @@ pub fn wrap_unit(d: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_outline_of_a_crossing_polygon_is_its_region_with_holes_filled() {
+        let p = |x: f64, y: f64| DVec2::new(x, y);
+        // A bowtie: two triangles meeting where the edges cross; one piece is kept,
+        // and the region is both.
+        let bowtie = [p(0.0, 0.0), p(3.0, 2.0), p(3.0, 0.0), p(0.0, 2.0)];
+        assert!(!is_simple(&bowtie));
+        let (outline, area) = outer_outline(&bowtie).unwrap();
+        // The edges cross at (1.5, 1): two triangles of 1.5 m².
+        assert!((area - 3.0).abs() < 1e-9, "{area}");
+        assert!(is_simple(&outline) && signed_area(&outline) > 0.0);
+        assert!((signed_area(&outline) - 1.5).abs() < 1e-9);
+        // A 4 × 4 square traced with a 1 × 1 loop out of one corner, touching it
+        // there: the region is both; the outline is the square, or both pinched.
+        let looped = [
+            p(0.0, 0.0),
+            p(4.0, 0.0),
+            p(4.0, 4.0),
+            p(5.0, 4.0),
+            p(5.0, 5.0),
+            p(4.0, 5.0),
+            p(4.0, 4.0),
+            p(0.0, 4.0),
+        ];
+        let (outline, area) = outer_outline(&looped).unwrap();
+        assert!((area - 17.0).abs() < 1e-9, "{area}");
+        assert!((signed_area(&outline) - 16.0).abs() < 1e-9 || (signed_area(&outline) - 17.0).abs() < 1e-9);
+    }
 
     #[test]
     fn arc_fraction_of_points_near_a_square() {

@@ -101,3 +101,53 @@ fn an_advected_patch_stays_within_its_vertex_budget() {
     // The flow still draws the patch out; the budget only coarsens it.
     assert!(last_perimeter > 2.0 * first_perimeter, "{last_perimeter} vs {first_perimeter}");
 }
+
+#[test]
+fn an_advected_contour_that_crosses_itself_is_redrawn_and_keeps_its_area() {
+    use boundary_fleet::metrics::delta::valid_area;
+    use boundary_fleet::scenario::BoundaryConfig;
+    // 300 vertices: past the budget from about 20 minutes; the chords first cut
+    // across a filament at about 93 minutes. The flow is incompressible, so the
+    // patch's area (1520.4 m²) is the reference, until the patch splits (at about
+    // 143 minutes, after this test's end).
+    let mut s = common::scenario("advected-dye");
+    let BoundaryConfig::Advected { max_vertices, .. } = &mut s.boundary else {
+        panic!("advected-dye is advected")
+    };
+    *max_vertices = 300;
+    let mut f = field::from_scenario(&s).unwrap();
+    let area0 = valid_area(&f.polygon(0.0));
+    let (mut t, mut warnings, mut checked) = (0.0, Vec::new(), 0);
+    while t < 8000.0 {
+        t += 0.25;
+        f.advance_to(t);
+        warnings.extend(f.take_warnings());
+        if !warnings.is_empty() && (t % 60.0).abs() < 1e-9 {
+            let area = valid_area(&f.polygon(t));
+            assert!((area / area0 - 1.0).abs() < 5e-3, "area {area:.1} at {t} s, {area0:.1} at first");
+            checked += 1;
+        }
+    }
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(warnings[0].1.contains("crossed itself") && warnings[0].0 > 3600.0, "{warnings:?}");
+    assert!(checked > 20 && is_simple(&f.polygon(t)));
+}
+
+#[test]
+fn a_run_whose_true_boundary_crosses_itself_warns_once() {
+    use boundary_fleet::scenario::BoundaryConfig;
+    let mut s = common::scenario("advected-dye");
+    let BoundaryConfig::Advected { max_vertices, .. } = &mut s.boundary else {
+        panic!("advected-dye is advected")
+    };
+    // Its contour first crosses itself at 2100 s.
+    *max_vertices = 40;
+    s.duration = 2150.0;
+    let out = common::run_with_history(&s);
+    let warned: Vec<_> = out.events.iter().filter(|e| e.text.contains("crossed itself")).collect();
+    assert_eq!(warned.len(), 1, "{warned:?}");
+    assert!(warned[0].warning && warned[0].t >= 2100.0, "{:?}", warned[0]);
+    // The shipped budget: no such warning.
+    let plain = common::run_with_history(&common::scenario("advected-dye"));
+    assert!(!plain.events.iter().any(|e| e.text.contains("crossed itself")));
+}

@@ -19,6 +19,10 @@ use crate::geometry::DVec2;
 
 /// Time step of the contour advection, s.
 pub const CONTOUR_STEP: f64 = 0.25;
+/// Contour steps between two checks that a contour past its budget is still simple.
+const CHECK_EVERY_STEPS: usize = 40;
+/// A redrawing that loses more than this share of the area is a split, and said.
+const SPLIT_SHARE: f64 = 0.01;
 
 pub fn circle(center: DVec2, radius: f64, n: usize) -> Vec<DVec2> {
     (0..n)
@@ -37,6 +41,13 @@ pub struct AdvectedField {
     t: f64,
     points: Vec<DVec2>,
     contour: Contour,
+    /// Whether the last refinement spaced the points wider than `max_segment`.
+    over_budget: bool,
+    steps_since_check: usize,
+    /// Times the contour was redrawn as its region's outline.
+    redrawn: usize,
+    /// Warnings for the timeline, (t, text), until taken.
+    warnings: Vec<(f64, String)>,
 }
 
 impl AdvectedField {
@@ -49,7 +60,19 @@ impl AdvectedField {
     ) -> Self {
         let contour = Contour::new(initial);
         let points = contour.vertices().to_vec();
-        let mut field = Self { flow, max_segment, max_vertices, current_factor, t: 0.0, points, contour };
+        let mut field = Self {
+            flow,
+            max_segment,
+            max_vertices,
+            current_factor,
+            t: 0.0,
+            points,
+            contour,
+            over_budget: false,
+            steps_since_check: 0,
+            redrawn: 0,
+            warnings: Vec::new(),
+        };
         field.refine();
         field.contour = Contour::new(field.points.clone());
         field
@@ -64,6 +87,58 @@ impl AdvectedField {
         self.t
     }
 
+    /// Past its budget the contour's chords can cut across a neighbouring filament
+    /// thinner than the spacing, and a crossing polygon's area (which the flow
+    /// conserves) drifts while δ's boolean operations slow down: on `advected-dye`
+    /// from about 2.2 h, 1520 → 2058 m² and 2 → 690 ms a region by 6 h. So every
+    /// [`CHECK_EVERY_STEPS`] steps past the budget a crossing contour is redrawn as
+    /// its region's outline (non-zero rule, holes filled), much as diffusion would
+    /// smear filaments that touch. Where a pinch splits the region, the largest piece
+    /// is kept: the fleet tracks one boundary.
+    fn check_simple(&mut self, steps: usize) {
+        if !self.over_budget {
+            return;
+        }
+        self.steps_since_check += steps;
+        if self.steps_since_check < CHECK_EVERY_STEPS {
+            return;
+        }
+        self.steps_since_check = 0;
+        if crate::geometry::is_simple(&self.points) {
+            return;
+        }
+        let Some((outline, before)) = crate::geometry::outer_outline(&self.points) else { return };
+        let after = crate::geometry::signed_area(&outline);
+        if self.redrawn == 0 {
+            let spacing = crate::geometry::perimeter(&self.points) / self.points.len() as f64;
+            self.warnings.push((
+                self.t,
+                format!(
+                    "the advected contour crossed itself at t = {:.0} s: its spacing ({spacing:.2} m, past \
+                     boundary.max_vertices = {}) has outgrown its thinnest filaments; wherever it crosses, \
+                     it is redrawn as its region's outline from now on",
+                    self.t, self.max_vertices
+                ),
+            ));
+        }
+        if after < (1.0 - SPLIT_SHARE) * before {
+            self.warnings.push((
+                self.t,
+                format!(
+                    "the dye patch split at t = {:.0} s: the largest piece ({after:.0} of {before:.0} m²) is kept",
+                    self.t
+                ),
+            ));
+        }
+        self.points = outline;
+        self.redrawn += 1;
+    }
+
+    /// Times the contour has been redrawn as its region's outline.
+    pub fn times_redrawn(&self) -> usize {
+        self.redrawn
+    }
+
     fn step(&mut self, h: f64) {
         let t = self.t;
         for p in &mut self.points {
@@ -75,8 +150,9 @@ impl AdvectedField {
 
     fn refine(&mut self) {
         // Segments average about half the longest; past the budget they lengthen.
-        let max =
-            self.max_segment.max(2.0 * crate::geometry::perimeter(&self.points) / self.max_vertices as f64);
+        let budget = 2.0 * crate::geometry::perimeter(&self.points) / self.max_vertices as f64;
+        let max = self.max_segment.max(budget);
+        self.over_budget = budget > self.max_segment;
         let min = 0.2 * max;
         let n = self.points.len();
         let mut out = Vec::with_capacity(n + n / 8);
@@ -124,14 +200,19 @@ fn catmull_rom(p0: DVec2, p1: DVec2, p2: DVec2, p3: DVec2, u: f64) -> DVec2 {
 
 impl BoundaryField for AdvectedField {
     fn advance_to(&mut self, t: f64) {
-        let mut moved = false;
+        let mut steps = 0;
         while self.t + CONTOUR_STEP <= t + 1e-9 {
             self.step(CONTOUR_STEP);
-            moved = true;
+            steps += 1;
         }
-        if moved {
+        if steps > 0 {
+            self.check_simple(steps);
             self.contour = Contour::new(self.points.clone());
         }
+    }
+
+    fn take_warnings(&mut self) -> Vec<(f64, String)> {
+        std::mem::take(&mut self.warnings)
     }
 
     fn inside(&self, p: DVec2, _t: f64) -> bool {

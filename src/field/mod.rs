@@ -37,6 +37,12 @@ pub trait BoundaryField: Send {
     /// Water current at `p`, m/s.
     fn current(&self, p: DVec2, t: f64) -> DVec2;
 
+    /// Warnings for the timeline since the last call, (t, text): what the field
+    /// had to change about itself (an advected contour redrawn where it crossed).
+    fn take_warnings(&mut self) -> Vec<(f64, String)> {
+        Vec::new()
+    }
+
     /// Total variation e(t) of eq. 21, where the field exposes ∂γ/∂t.
     fn total_variation(&self, _t: f64) -> Option<f64> {
         None

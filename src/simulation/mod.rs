@@ -378,6 +378,9 @@ impl Simulation {
         let (first, full) = (self.metrics.first_estimate_at(), self.metrics.full_model_at());
         self.metrics.measure(input, &self.estimation);
         self.times.charge(Stage::Metrics, start);
+        for (at, text) in self.field.take_warnings() {
+            self.events.push(Event::warning(at, text));
+        }
         match (self.estimation.withheld(), self.withholding) {
             (Some(sigma), false) => {
                 let text = format!(
