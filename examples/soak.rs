@@ -35,12 +35,19 @@ fn main() {
     let hours: f64 = args.get(2).map_or(6.0, |h| h.parse().expect("HOURS is a number"));
     s.duration = hours * 3600.0;
     s.recording.footer = args.get(3).is_none_or(|f| f != "no-footer");
+    // A long mission goes on without a boat that lost the patch.
+    s.fleet.lost_boat = boundary_fleet::scenario::LostBoat::DropOut;
     let rrd = std::env::temp_dir().join(format!("soak-{}.rrd", s.name));
     let mut sim = Simulation::new(&s).expect("scenario runs");
     let sinks = Sinks { rrd: Some(rrd.clone()), ..Default::default() };
     sim.add_observer(Box::new(RecordingObserver::open(&sim, &sinks).expect("recording opens")));
     let started = std::time::Instant::now();
-    println!("{}: {hours} h simulated, footer {}, to {}", s.name, s.recording.footer, rrd.display());
+    println!(
+        "{}: {hours} h simulated, footer {}, lost boats drop out, to {}",
+        s.name,
+        s.recording.footer,
+        rrd.display()
+    );
     println!("{:>8} {:>8} {:>10} {:>10} {:>10}", "sim h", "wall s", "RSS MB", "peak MB", "rrd MB");
     let report = |sim: &Simulation| {
         let (rss, peak) = memory_mb();
@@ -48,9 +55,18 @@ fn main() {
         let wall = started.elapsed().as_secs_f64();
         println!("{:>8.2} {:>8.0} {:>10.1} {:>10.1} {:>10.1}", sim.time() / 3600.0, wall, rss, peak, size);
     };
+    let mut seen = 0;
     while !sim.is_finished() {
-        sim.advance(1800.0).expect("run goes on");
+        if let Err(e) = sim.advance(1800.0) {
+            report(&sim);
+            eprintln!("error: {e}");
+            std::process::exit(1);
+        }
         report(&sim);
+        for e in sim.events()[seen..].iter().filter(|e| e.warning) {
+            println!("  t = {:.0} s: {}", e.t, e.text);
+        }
+        seen = sim.events().len();
     }
     let out = sim.finish().expect("recording closes");
     report_final(&out.summary, &rrd);

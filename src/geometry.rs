@@ -123,23 +123,59 @@ pub fn resample_closed(poly: &[DVec2], n: usize) -> Vec<DVec2> {
 /// `Intersections`) instead of testing every pair of edges.
 const BRUTE_FORCE_VERTICES: usize = 2000;
 
-/// The outline of a self-crossing polygon's region (every point it winds around,
-/// by the non-zero rule) with its holes filled: the largest piece's outer ring,
-/// counter-clockwise, and the whole region's area; `None` if it has no area.
-pub fn outer_outline(poly: &[DVec2]) -> Option<(Vec<DVec2>, f64)> {
+/// The pieces of a self-crossing polygon's region (every point it winds around,
+/// by the non-zero rule), each as its outer ring, counter-clockwise, with its
+/// holes filled; largest first, with the whole region's area.
+pub fn region_outlines(poly: &[DVec2]) -> (Vec<Vec<DVec2>>, f64) {
     use geo::algorithm::bool_ops::{FillRule, OpType};
     use geo::{Area, BooleanOps, Coord, LineString, Polygon};
     let ring: Vec<Coord<f64>> = poly.iter().map(|p| Coord { x: p.x, y: p.y }).collect();
     let region = Polygon::new(LineString::new(ring), vec![]);
     let empty = Polygon::new(LineString::new(vec![]), vec![]);
     let pieces = region.boolean_op_with_fill_rule(&empty, OpType::Union, FillRule::NonZero);
-    let largest = pieces.0.iter().max_by(|a, b| a.unsigned_area().total_cmp(&b.unsigned_area()))?;
-    let mut outline: Vec<DVec2> = largest.exterior().coords().map(|c| DVec2::new(c.x, c.y)).collect();
-    if outline.len() > 1 && outline[0] == outline[outline.len() - 1] {
-        outline.pop();
+    let mut outlines: Vec<Vec<DVec2>> = pieces
+        .0
+        .iter()
+        .map(|piece| {
+            let mut outline: Vec<DVec2> = piece.exterior().coords().map(|c| DVec2::new(c.x, c.y)).collect();
+            if outline.len() > 1 && outline[0] == outline[outline.len() - 1] {
+                outline.pop();
+            }
+            make_ccw(&mut outline);
+            outline
+        })
+        .filter(|o| o.len() >= 3)
+        .collect();
+    outlines.sort_by(|a, b| signed_area(b).total_cmp(&signed_area(a)));
+    (outlines, pieces.unsigned_area())
+}
+
+/// One ring through every piece (counter-clockwise, largest first): each piece in
+/// turn is joined to the ring so far by a bridge of zero width between their
+/// nearest vertices, traversed there and back. The ring touches itself along the
+/// bridges but encloses exactly the pieces.
+pub fn join_by_bridges(pieces: &[Vec<DVec2>]) -> Vec<DVec2> {
+    let Some((first, rest)) = pieces.split_first() else { return Vec::new() };
+    let mut ring = first.clone();
+    for piece in rest {
+        let mut best = (f64::INFINITY, 0, 0);
+        for (a, p) in ring.iter().enumerate() {
+            for (b, q) in piece.iter().enumerate() {
+                let d = p.distance_squared(*q);
+                if d < best.0 {
+                    best = (d, a, b);
+                }
+            }
+        }
+        let (_, a, b) = best;
+        let mut joined = Vec::with_capacity(ring.len() + piece.len() + 2);
+        joined.extend_from_slice(&ring[..=a]);
+        joined.extend_from_slice(&piece[b..]);
+        joined.extend_from_slice(&piece[..=b]);
+        joined.extend_from_slice(&ring[a..]);
+        ring = joined;
     }
-    make_ccw(&mut outline);
-    (outline.len() >= 3).then_some((outline, pieces.unsigned_area()))
+    ring
 }
 
 /// True if no two non-adjacent edges of the closed polygon cross, and no two
@@ -219,32 +255,29 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_outline_of_a_crossing_polygon_is_its_region_with_holes_filled() {
+    fn a_crossing_polygon_s_region_comes_apart_into_simple_pieces() {
         let p = |x: f64, y: f64| DVec2::new(x, y);
-        // A bowtie: two triangles meeting where the edges cross; one piece is kept,
-        // and the region is both.
+        // A bowtie: two triangles meeting where the edges cross.
         let bowtie = [p(0.0, 0.0), p(3.0, 2.0), p(3.0, 0.0), p(0.0, 2.0)];
         assert!(!is_simple(&bowtie));
-        let (outline, area) = outer_outline(&bowtie).unwrap();
+        let (pieces, area) = region_outlines(&bowtie);
         // The edges cross at (1.5, 1): two triangles of 1.5 m².
         assert!((area - 3.0).abs() < 1e-9, "{area}");
-        assert!(is_simple(&outline) && signed_area(&outline) > 0.0);
-        assert!((signed_area(&outline) - 1.5).abs() < 1e-9);
-        // A 4 × 4 square traced with a 1 × 1 loop out of one corner, touching it
-        // there: the region is both; the outline is the square, or both pinched.
-        let looped = [
-            p(0.0, 0.0),
-            p(4.0, 0.0),
-            p(4.0, 4.0),
-            p(5.0, 4.0),
-            p(5.0, 5.0),
-            p(4.0, 5.0),
-            p(4.0, 4.0),
-            p(0.0, 4.0),
-        ];
-        let (outline, area) = outer_outline(&looped).unwrap();
-        assert!((area - 17.0).abs() < 1e-9, "{area}");
-        assert!((signed_area(&outline) - 16.0).abs() < 1e-9 || (signed_area(&outline) - 17.0).abs() < 1e-9);
+        assert_eq!(pieces.len(), 2);
+        for piece in &pieces {
+            assert!(is_simple(piece) && (signed_area(piece) - 1.5).abs() < 1e-9);
+        }
+        // Joined again by a bridge: one ring, the same area, no crossing but the bridge.
+        let joined = join_by_bridges(&pieces);
+        assert_eq!(joined.len(), 8);
+        assert!((signed_area(&joined) - 3.0).abs() < 1e-9);
+        // A 4 × 4 square traced twice: wound twice, counted once.
+        let twice = [p(0.0, 0.0), p(4.0, 0.0), p(4.0, 4.0), p(0.0, 4.0)].repeat(2);
+        assert!(!is_simple(&twice));
+        let (pieces, area) = region_outlines(&twice);
+        assert!((area - 16.0).abs() < 1e-9, "{area}");
+        assert_eq!(pieces.len(), 1);
+        assert!(is_simple(&pieces[0]) && (signed_area(&pieces[0]) - 16.0).abs() < 1e-9);
     }
 
     #[test]

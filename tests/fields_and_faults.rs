@@ -134,6 +134,38 @@ fn an_advected_contour_that_crosses_itself_is_redrawn_and_keeps_its_area() {
 }
 
 #[test]
+fn a_patch_that_comes_apart_keeps_every_piece() {
+    use boundary_fleet::metrics::delta::valid_area;
+    use boundary_fleet::scenario::BoundaryConfig;
+    let mut s = common::scenario("advected-dye");
+    let BoundaryConfig::Advected { max_vertices, .. } = &mut s.boundary else {
+        panic!("advected-dye is advected")
+    };
+    // With 300 vertices the patch comes apart at about 143 minutes (the largest
+    // piece alone would be 1292 of 1526 m²).
+    *max_vertices = 300;
+    let mut f = field::from_scenario(&s).unwrap();
+    let area0 = valid_area(&f.polygon(0.0));
+    let mut t = 0.0;
+    let mut apart = None;
+    while t < 10_800.0 {
+        t += 0.25;
+        f.advance_to(t);
+        if f.take_warnings().iter().any(|w| w.1.contains("came apart")) {
+            apart = Some(t);
+        }
+        if apart.is_some_and(|at| t >= at + 600.0) {
+            break;
+        }
+    }
+    let at = apart.expect("the patch comes apart within three hours");
+    assert!(at > 7200.0, "came apart at {at} s");
+    // Ten minutes on, the pieces are all there: the area is the patch's.
+    let area = valid_area(&f.polygon(t));
+    assert!((area / area0 - 1.0).abs() < 0.01, "area {area:.1} at {t} s, {area0:.1} at first");
+}
+
+#[test]
 fn a_run_whose_true_boundary_crosses_itself_warns_once() {
     use boundary_fleet::scenario::BoundaryConfig;
     let mut s = common::scenario("advected-dye");

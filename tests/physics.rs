@@ -147,3 +147,72 @@ fn advected_dye_stays_under_13_percent_and_beats_the_baseline() {
 fn recorded_dye_stays_under_13_percent_and_beats_the_baseline() {
     under_13_percent_and_beats_baseline("recorded-dye");
 }
+
+/// Three boats on a still circle (r = 20 m, half its length 63 m); robot 1's
+/// thrusters die at 50 s and a 0.4 m/s current carries it off.
+fn drifting_boat(lost_boat: &str) -> boundary_fleet::scenario::Scenario {
+    let text = format!(
+        r#"
+name = "drift"
+duration = 400.0
+dt = 0.05
+sample_period = 1.0
+seed = 1
+[boundary]
+kind = "advected"
+center = [0.0, 0.0]
+radius = 20.0
+cell_size = 100.0
+strength = 0.0
+[fleet]
+robots = 3
+mode = "physics"
+speed = 1.0
+gain = 0.05
+start = [[25.0, 0.0], [-25.0, 0.0], [0.0, 25.0]]
+lost_boat = "{lost_boat}"
+[boat]
+preset = "heron"
+[estimator]
+fourier = 4
+poly = 0
+window = 150
+[[faults.thruster_stuck]]
+robot = 1
+side = "port"
+at = 50.0
+[[faults.thruster_stuck]]
+robot = 1
+side = "starboard"
+at = 50.0
+[[faults.current]]
+at = 50.0
+duration = 350.0
+velocity = [0.4, 0.0]
+"#
+    );
+    common::scenario_from(&text)
+}
+
+#[test]
+fn a_lost_boat_ends_the_run_unless_it_is_to_drop_out() {
+    use boundary_fleet::runner::{self, RunOptions};
+    // By default the run fails, naming the boat.
+    let err = runner::run(&drifting_boat("end-run"), &RunOptions::default()).map(|_| ()).unwrap_err();
+    let text = err.to_string();
+    assert!(text.contains("boat 1 was lost"), "{text}");
+    // With drop-out it leaves the fleet as a dropout would, and the others go on.
+    let out = common::run_with_history(&drifting_boat("drop-out"));
+    let lost = out.events.iter().find(|e| e.text.contains("lost the boundary")).expect("an event");
+    assert!(lost.warning && lost.text.starts_with("robot 1 ") && lost.t > 50.0, "{lost:?}");
+    let last = out.history.last().unwrap();
+    assert!(last.t > 399.0, "the run goes on to its end");
+    // The two left (the history lists the boats still in the fleet) still track the
+    // boundary after the loss.
+    let after: Vec<&Vec<f64>> =
+        out.history.iter().filter(|r| r.t > lost.t + 30.0).map(|r| &r.tracking_error).collect();
+    assert!(!after.is_empty() && after.iter().all(|e| e.len() == 2));
+    let after: Vec<f64> = after.into_iter().flatten().copied().collect();
+    let worst = after.iter().copied().fold(0.0, f64::max);
+    assert!(worst < 8.0, "worst tracking error of the others {worst:.2} m");
+}

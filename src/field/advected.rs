@@ -21,8 +21,8 @@ use crate::geometry::DVec2;
 pub const CONTOUR_STEP: f64 = 0.25;
 /// Contour steps between two checks that a contour past its budget is still simple.
 const CHECK_EVERY_STEPS: usize = 40;
-/// A redrawing that loses more than this share of the area is a split, and said.
-const SPLIT_SHARE: f64 = 0.01;
+/// Pieces of a redrawn contour under this share of its area are crumbs of the pinch, and dropped.
+const CRUMB_SHARE: f64 = 1e-3;
 
 pub fn circle(center: DVec2, radius: f64, n: usize) -> Vec<DVec2> {
     (0..n)
@@ -48,6 +48,8 @@ pub struct AdvectedField {
     redrawn: usize,
     /// Warnings for the timeline, (t, text), until taken.
     warnings: Vec<(f64, String)>,
+    /// Whether a redrawing has found the region in pieces (warned once).
+    came_apart: bool,
 }
 
 impl AdvectedField {
@@ -72,6 +74,7 @@ impl AdvectedField {
             steps_since_check: 0,
             redrawn: 0,
             warnings: Vec::new(),
+            came_apart: false,
         };
         field.refine();
         field.contour = Contour::new(field.points.clone());
@@ -93,8 +96,9 @@ impl AdvectedField {
     /// from about 2.2 h, 1520 → 2058 m² and 2 → 690 ms a region by 6 h. So every
     /// [`CHECK_EVERY_STEPS`] steps past the budget a crossing contour is redrawn as
     /// its region's outline (non-zero rule, holes filled), much as diffusion would
-    /// smear filaments that touch. Where a pinch splits the region, the largest piece
-    /// is kept: the fleet tracks one boundary.
+    /// smear filaments that touch. Where a pinch splits the region, its pieces are
+    /// joined into one ring by bridges of zero width: the fleet tracks one boundary,
+    /// and a boat on any piece still has its dye.
     fn check_simple(&mut self, steps: usize) {
         if !self.over_budget {
             return;
@@ -107,8 +111,12 @@ impl AdvectedField {
         if crate::geometry::is_simple(&self.points) {
             return;
         }
-        let Some((outline, before)) = crate::geometry::outer_outline(&self.points) else { return };
-        let after = crate::geometry::signed_area(&outline);
+        let (mut pieces, area) = crate::geometry::region_outlines(&self.points);
+        // Crumbs of the pinch go; every other piece stays, joined to the rest.
+        pieces.retain(|p| crate::geometry::signed_area(p) > CRUMB_SHARE * area);
+        if pieces.is_empty() {
+            return;
+        }
         if self.redrawn == 0 {
             let spacing = crate::geometry::perimeter(&self.points) / self.points.len() as f64;
             self.warnings.push((
@@ -121,15 +129,19 @@ impl AdvectedField {
                 ),
             ));
         }
-        if after < (1.0 - SPLIT_SHARE) * before {
+        if pieces.len() > 1 && !self.came_apart {
+            self.came_apart = true;
             self.warnings.push((
                 self.t,
                 format!(
-                    "the dye patch split at t = {:.0} s: the largest piece ({after:.0} of {before:.0} m²) is kept",
-                    self.t
+                    "the dye patch came apart at t = {:.0} s, into {} pieces: the contour joins them by \
+                     bridges of zero width",
+                    self.t,
+                    pieces.len()
                 ),
             ));
         }
+        let outline = crate::geometry::join_by_bridges(&pieces);
         self.points = outline;
         self.redrawn += 1;
     }

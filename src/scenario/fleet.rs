@@ -23,6 +23,18 @@ impl Mode {
     }
 }
 
+/// What a boat farther than half the boundary's length from it does to the run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum LostBoat {
+    /// The run fails (the default: a regression run should not hide a lost boat).
+    #[default]
+    EndRun,
+    /// The boat leaves the fleet like a dropout, and the others go on; the run
+    /// fails only when none is left (long missions, soaks).
+    DropOut,
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FleetConfig {
@@ -44,6 +56,9 @@ pub struct FleetConfig {
     /// Minimum and maximum commanded speed, as fractions of `speed`.
     #[serde(default = "default_speed_limits")]
     pub speed_limits: [f64; 2],
+    /// `"end-run"` (default) or `"drop-out"`.
+    #[serde(default)]
+    pub lost_boat: LostBoat,
 }
 
 fn default_start() -> StartConfig {

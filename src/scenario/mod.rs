@@ -29,7 +29,7 @@ pub use boat::BoatConfig;
 pub use boundary::BoundaryConfig;
 pub use estimator::{EstimatorConfig, ForecastModel};
 pub use faults::{CurrentFault, DropoutFault, FaultsConfig, GpsOutageFault, Side, ThrusterStuckFault};
-pub use fleet::{FleetConfig, Mode, StartConfig, StartKind};
+pub use fleet::{FleetConfig, LostBoat, Mode, StartConfig, StartKind};
 pub use network::{LinkOutage, NetworkConfig, WireFormat};
 pub use recording::RecordingConfig;
 pub use sampling::{LabelSource, SamplingConfig, SamplingMode};

@@ -70,13 +70,8 @@ impl FaultSchedule {
     ) {
         for &(at, robot) in &self.dropouts {
             if active[robot] && t >= at {
-                active[robot] = false;
-                fleet.remove(robot);
-                let text = match ring.drop_member(robot) {
-                    Some((p, q)) => format!("robot {robot} dropped out; ring re-linked {p} -> {q}"),
-                    None => format!("robot {robot} dropped out"),
-                };
-                events.push(Event::warning(t, text));
+                let text = drop_out(robot, fleet, ring, active);
+                events.push(Event::warning(t, format!("robot {robot} dropped out{text}")));
             }
         }
         for (k, &(a, b, from, until)) in self.link_outages.iter().enumerate() {
@@ -119,5 +114,16 @@ impl FaultSchedule {
     /// The gusts' current at `t`, on top of the field's own.
     pub fn extra_current(&self, t: f64) -> DVec2 {
         self.gusts.iter().filter(|g| t >= g.at && t < g.at + g.duration).map(|g| g.velocity).sum()
+    }
+}
+
+/// Take `robot` out of the fleet, the ring and the active set, as a dropout does.
+/// Returns how the ring re-linked, as the end of an event's text.
+pub fn drop_out(robot: usize, fleet: &mut Fleet, ring: &mut RingNetwork, active: &mut [bool]) -> String {
+    active[robot] = false;
+    fleet.remove(robot);
+    match ring.drop_member(robot) {
+        Some((p, q)) => format!("; ring re-linked {p} -> {q}"),
+        None => String::new(),
     }
 }

@@ -4,7 +4,6 @@
 
 use std::collections::VecDeque;
 
-use super::error::RunError;
 use super::estimate::EstimationStage;
 use super::fleet::Fleet;
 use super::sample_truth::SampleErrors;
@@ -286,11 +285,9 @@ pub fn boat_distances(fleet: &Fleet, active: &[bool], truth: &[DVec2]) -> Vec<Op
     (0..active.len()).map(|i| active[i].then(|| nearest_edge(fleet.state(i).position, truth).1)).collect()
 }
 
-/// A boat more than half the perimeter from the boundary is lost: the run cannot go on.
-pub fn check_lost(distances: &[Option<f64>], truth: &[DVec2], t: f64) -> Result<(), RunError> {
+/// The boats more than half the perimeter from the boundary, with their distances:
+/// they have lost it.
+pub fn lost_boats(distances: &[Option<f64>], truth: &[DVec2]) -> Vec<(usize, f64)> {
     let limit = 0.5 * perimeter(truth);
-    match distances.iter().enumerate().find_map(|(i, d)| d.filter(|&d| d > limit).map(|d| (i, d))) {
-        Some((robot, distance)) => Err(RunError::BoatLost { robot, t, distance }),
-        None => Ok(()),
-    }
+    distances.iter().enumerate().filter_map(|(i, d)| d.filter(|&d| d > limit).map(|d| (i, d))).collect()
 }

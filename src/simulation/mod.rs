@@ -46,7 +46,7 @@ use crate::field::{self, BoundaryField};
 use crate::geometry::DVec2;
 use crate::metrics::distribution_errors;
 use crate::sampling::CooperativeSampler;
-use crate::scenario::{Mode, Scenario};
+use crate::scenario::{LostBoat, Mode, Scenario};
 use clock::Clock;
 use control::ControlStage;
 use estimate::EstimationStage;
@@ -346,8 +346,20 @@ impl Simulation {
             Some((step, poly)) if step == self.step => poly,
             _ => self.field.polygon(t),
         };
-        let distances = measure::boat_distances(&self.fleet, &self.active, &truth);
-        measure::check_lost(&distances, &truth, t)?;
+        let mut distances = measure::boat_distances(&self.fleet, &self.active, &truth);
+        for (robot, distance) in measure::lost_boats(&distances, &truth) {
+            let others = self.active.iter().filter(|&&a| a).count() - 1;
+            if self.scenario.fleet.lost_boat == LostBoat::EndRun || others == 0 {
+                return Err(RunError::BoatLost { robot, t, distance });
+            }
+            let relinked = faults::drop_out(robot, &mut self.fleet, &mut self.ring, &mut self.active);
+            let text = format!(
+                "robot {robot} lost the boundary ({distance:.0} m from it, over half its length) and leaves \
+                 the fleet (fleet.lost_boat = \"drop-out\"){relinked}"
+            );
+            self.events.push(Event::warning(t, text));
+            distances[robot] = None;
+        }
         let sampler = self.sampling.sampler();
         let enclosed = sampler.enclosed_at().is_some();
         let members = self.ring.members().to_vec();
