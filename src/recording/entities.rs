@@ -67,6 +67,27 @@ pub fn distribution_error(i: usize) -> String {
     format!("metrics/distribution_error/{i}")
 }
 
+/// One boat's entity paths, made once per run rather than per tick.
+pub struct BoatEntities {
+    pub body: String,
+    pub path: String,
+    pub piecewise: String,
+    pub tracking_error: String,
+    pub distribution_error: String,
+}
+
+impl BoatEntities {
+    pub fn new(i: usize) -> Self {
+        Self {
+            body: boat(i),
+            path: boat_path(i),
+            piecewise: piecewise(i),
+            tracking_error: tracking_error(i),
+            distribution_error: distribution_error(i),
+        }
+    }
+}
+
 /// Every entity a run with `robots` boats logs (the flow only for the advected kind).
 pub fn expected(robots: usize, with_flow: bool) -> Vec<String> {
     let mut v: Vec<String> = [

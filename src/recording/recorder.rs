@@ -50,6 +50,8 @@ pub struct Recorder {
     /// A viewer is connected (or spawned): flush on wall time too.
     live: bool,
     flushed_wall: Instant,
+    /// Each boat's entity paths, as boats are first drawn.
+    boat_entities: Vec<ent::BoatEntities>,
 }
 
 const PALETTE: [(u8, u8, u8); 10] = [
@@ -194,6 +196,7 @@ impl Recorder {
             flushed_at: 0.0,
             live,
             flushed_wall: Instant::now(),
+            boat_entities: Vec::new(),
         })
     }
 
@@ -268,18 +271,22 @@ impl Recorder {
     }
 
     pub fn boats(&mut self, boats: &[Option<BoatFrame>]) {
+        while self.boat_entities.len() < boats.len() {
+            self.boat_entities.push(ent::BoatEntities::new(self.boat_entities.len()));
+        }
+        let entities = std::mem::take(&mut self.boat_entities);
         for (i, boat) in boats.iter().enumerate() {
             let Some(b) = boat else { continue };
+            let paths = &entities[i];
             let color = robot_color(i);
             let (s, c) = b.heading.sin_cos();
             let body = |x: f64, y: f64| b.position + DVec2::new(c * x - s * y, s * x + c * y);
             let (hl, hw) = (0.5 * b.length, 0.5 * b.width);
             let hull =
                 [body(-hl, -hw), body(0.6 * hl, -hw), body(hl, 0.0), body(0.6 * hl, hw), body(-hl, hw)];
-            let path = ent::boat(i);
             let outline = [Radius::new_ui_points(1.5)];
             self.draw(
-                &path,
+                &paths.body,
                 Drawing::Strips { strips: vec![closed(&hull)], colors: &[color], radii: &outline },
             );
             // Heading arrow (hull length ahead) and thrust arrows (length ∝ thrust),
@@ -293,20 +300,21 @@ impl Recorder {
             }
             let colors = [color, Color::from_rgb(220, 60, 60), Color::from_rgb(60, 180, 60)];
             self.draw(
-                &path,
+                &paths.body,
                 Drawing::Arrows { vectors: xy(&vectors), origins: xy(&origins), colors: &colors, radii: &[] },
             );
             let (faded, thin) = (robot_color_alpha(i, 120), [Radius::new_ui_points(0.75)]);
             let strips = vec![xy(&b.path)];
-            self.draw(&ent::boat_path(i), Drawing::Strips { strips, colors: &[faded], radii: &thin });
+            self.draw(&paths.path, Drawing::Strips { strips, colors: &[faded], radii: &thin });
             let strips = vec![xy(&b.piecewise)];
             let radii = [Radius::new_ui_points(3.0)];
-            self.draw(&ent::piecewise(i), Drawing::Strips { strips, colors: &[color], radii: &radii });
-            self.scalar(&ent::tracking_error(i), b.tracking_error);
+            self.draw(&paths.piecewise, Drawing::Strips { strips, colors: &[color], radii: &radii });
+            self.scalar(&paths.tracking_error, b.tracking_error);
             if let Some(e) = b.distribution_error {
-                self.scalar(&ent::distribution_error(i), e);
+                self.scalar(&paths.distribution_error, e);
             }
         }
+        self.boat_entities = entities;
     }
 
     pub fn flow(&mut self, arrows: &[(DVec2, DVec2)]) {
