@@ -23,10 +23,13 @@ fn the_learned_motion_beats_persistence_and_the_polynomial_on_the_paper_boundary
     assert_eq!(learned.delta, paper.delta);
     let (f, p, poly) =
         (mean(&learned.forecast_delta), mean(&learned.persistence_delta), mean(&paper.forecast_delta));
-    // Measured: 7.12 % against persistence's 14.8 % and the polynomial's 18.8 %
-    // ("dynamics", over six horizons and across the early fits' jumps: 11.4 %).
+    // Measured: 5.87 % against persistence's 14.8 % and the polynomial's 18.8 %
+    // ("dynamics", over six horizons and across the early fits' jumps: 11.4 %;
+    // without the short forecasts' evidence, 7.12 %).
     assert!(f < 0.8 * p, "forecast {f}, persistence {p}");
     assert!(f < 0.5 * p, "forecast {f}, persistence {p}");
+    // The goal: a 30-s forecast δ mean of 6 % at most.
+    assert!(f <= 0.06, "forecast {f}");
     assert!(
         paper.forecast_skill.unwrap() < 0.0,
         "the paper's extrapolation loses to persistence: {poly} vs {p}"

@@ -29,7 +29,9 @@
 //! then (the fleet never sees the truth), by a score the caller gives (the
 //! simulation uses δ between the two curves, which no parameterization can fool).
 //! The motion is used once it has been scored [`MIN_SCORES`] times and while its
-//! running score is lower by [`SWITCH_MARGIN`]; persistence otherwise. The RMS distance of the
+//! running score is lower by [`SWITCH_MARGIN`]; persistence otherwise. Until its
+//! horizon forecasts have been scored, its forecasts a sixth of the horizon ahead,
+//! scored the same way, stand in (relative to persistence's at that lag). The RMS distance of the
 //! chosen method's past forecasts to those fits gives the forecast's spread.
 //! (Adding the fit's own polynomial extrapolation as a third candidate was
 //! measured and made the shipped scenarios' forecasts worse: judged against later
@@ -60,6 +62,11 @@ pub const MIN_SCORES: usize = 5;
 /// many times better: on the physics scenarios, where the estimates jitter, a
 /// near-tie flipped between the two and lost to persistence (1.06–1.20 of it).
 const SWITCH_MARGIN: f64 = 1.25;
+/// The short forecasts look a sixth of the horizon ahead (5 s at 30 s). On the
+/// paper's boundary, a third, a sixth and a tenth gave forecast δ means of 6.1,
+/// 5.9 and 5.8 % (7.1 % without them): the sooner the evidence, the sooner the
+/// learned motion is trusted after the full model takes over.
+const SHORT_SHARE: usize = 6;
 /// Weight of the newest score in the running mean-square errors.
 const SCORE_WEIGHT: f64 = 0.02;
 /// Frequencies tried, log-spaced.
@@ -138,6 +145,11 @@ pub struct CoefficientDynamics {
     /// Persistence first.
     candidates: Vec<Candidate>,
     tracks: Vec<Track>,
+    /// Ticks of the short forecasts that stand in for a method's score until its
+    /// horizon forecasts are scored, their queue and their tracks.
+    short_ticks: usize,
+    pending_short: VecDeque<Pending>,
+    short_tracks: Vec<Track>,
     /// Horizons of history the learned motion is fitted over, and the fewest it needs.
     history_horizons: usize,
     min_history: usize,
@@ -164,6 +176,9 @@ impl CoefficientDynamics {
             since_search: 0,
             pending: VecDeque::new(),
             tracks: vec![Track::default(); candidates.len()],
+            short_ticks: (horizon_ticks / SHORT_SHARE).max(1),
+            pending_short: VecDeque::new(),
+            short_tracks: vec![Track::default(); candidates.len()],
             candidates,
             history_horizons: HISTORY_HORIZONS,
             min_history: MIN_HISTORY_HORIZONS,
@@ -186,33 +201,43 @@ impl CoefficientDynamics {
         score: impl Fn(&[[f64; 2]], &[[f64; 2]]) -> f64,
     ) -> Option<CoefficientForecast> {
         let now = in_standard_phase(b?);
-        self.score(tick, &now, score);
+        self.score(tick, &now, &score);
+        // The short forecasts only rank the methods among themselves: the curves' RMS
+        // distance does that as well as δ, at a fraction of its cost.
+        let rms = |f: &[[f64; 2]], now: &[[f64; 2]]| curve_distance_sq(f, now).sqrt();
+        Self::score_queue(&mut self.pending_short, &mut self.short_tracks, tick, &now, &rms);
         let oldest = tick.saturating_sub(self.history_horizons * self.horizon_ticks);
         self.history.push_back((tick, now.clone()));
         while self.history.front().is_some_and(|h| h.0 < oldest) {
             self.history.pop_front();
         }
+        let near = self.short_ticks as f64 / self.horizon_ticks as f64;
         let mut forecasts = Vec::with_capacity(self.candidates.len());
+        let mut shorts = Vec::with_capacity(self.candidates.len());
         for i in 0..self.candidates.len() {
-            let f = match &mut self.candidates[i] {
-                Candidate::Persistence => Some(now.clone()),
+            let (f, short) = match &mut self.candidates[i] {
+                Candidate::Persistence => (Some(now.clone()), Some(now.clone())),
                 Candidate::Filter(k) => {
                     k.observe(tick, &now);
-                    k.forecast(1.0)
+                    (k.forecast(1.0), k.forecast(near))
                 }
-                Candidate::Motion => None,
+                Candidate::Motion => (None, None),
             };
-            let f = match self.candidates[i] {
-                Candidate::Motion => self.learned_forecast(tick),
-                _ => f,
+            let (f, short) = match self.candidates[i] {
+                Candidate::Motion => self.learned_forecast(tick, near).unzip(),
+                _ => (f, short),
             };
             // A forecast that is not finite is no candidate (persistence always is).
-            forecasts.push(f.filter(|f| f.iter().flatten().all(|v| v.is_finite())));
+            let finite = |f: Option<Coefficients>| f.filter(|f| f.iter().flatten().all(|v| v.is_finite()));
+            forecasts.push(finite(f));
+            shorts.push(finite(short));
         }
         let best = (0..self.candidates.len())
-            .filter(|&i| forecasts[i].is_some() && self.tracks[i].scores >= MIN_SCORES)
-            .min_by(|&a, &b| self.charged(a).total_cmp(&self.charged(b)))
-            .unwrap_or(0);
+            .filter(|&i| forecasts[i].is_some())
+            .filter_map(|i| self.charged(i).map(|e| (i, e)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map_or(0, |(i, _)| i);
+        self.pending_short.push_back(Pending { due: tick + self.short_ticks, forecasts: shorts });
         let out = CoefficientForecast {
             b: forecasts[best].clone().expect("the chosen method has a forecast"),
             method: self.candidates[best].method(),
@@ -230,19 +255,42 @@ impl CoefficientDynamics {
         self.omega = None;
     }
 
-    /// Candidate `i`'s running score, charged [`SWITCH_MARGIN`] unless persistence.
-    fn charged(&self, i: usize) -> f64 {
+    /// Candidate `i`'s running score, charged [`SWITCH_MARGIN`] unless persistence;
+    /// `None` until it has been scored [`MIN_SCORES`] times. Until then a method's
+    /// forecasts a sixth of the horizon ahead stand in: its score is persistence's
+    /// times the ratio of the two at that lag (by the curves' RMS distance), once
+    /// both have been scored as often.
+    /// A forecast made when the fits start cannot be judged for a whole horizon; a
+    /// short one can, and the two rank the methods alike where the motion is smooth.
+    fn charged(&self, i: usize) -> Option<f64> {
         let margin = if i == 0 { 1.0 } else { SWITCH_MARGIN };
-        margin * self.tracks[i].error.unwrap_or(f64::INFINITY)
+        let scored = |t: &Track| t.error.filter(|_| t.scores >= MIN_SCORES);
+        let error = scored(&self.tracks[i]).or_else(|| {
+            let ratio = scored(&self.short_tracks[i])? / scored(&self.short_tracks[0])?;
+            // Against a persistence that is exact (a still boundary) there is no ratio.
+            Some(ratio * scored(&self.tracks[0])?).filter(|e| e.is_finite())
+        })?;
+        Some(margin * error)
     }
 
-    fn score(&mut self, tick: usize, now: &[[f64; 2]], score: impl Fn(&[[f64; 2]], &[[f64; 2]]) -> f64) {
-        while self.pending.front().is_some_and(|p| p.due <= tick) {
-            let p = self.pending.pop_front().expect("checked non-empty");
+    fn score(&mut self, tick: usize, now: &[[f64; 2]], score: &impl Fn(&[[f64; 2]], &[[f64; 2]]) -> f64) {
+        Self::score_queue(&mut self.pending, &mut self.tracks, tick, now, score);
+    }
+
+    /// Score the forecasts of `queue` due at `tick` against `now` into `tracks`.
+    fn score_queue(
+        queue: &mut VecDeque<Pending>,
+        tracks: &mut [Track],
+        tick: usize,
+        now: &[[f64; 2]],
+        score: &impl Fn(&[[f64; 2]], &[[f64; 2]]) -> f64,
+    ) {
+        while queue.front().is_some_and(|p| p.due <= tick) {
+            let p = queue.pop_front().expect("checked non-empty");
             if p.due != tick {
                 continue;
             }
-            for (track, forecast) in self.tracks.iter_mut().zip(&p.forecasts) {
+            for (track, forecast) in tracks.iter_mut().zip(&p.forecasts) {
                 if let Some(f) = forecast {
                     blend(&mut track.error, score(f, now));
                     blend(&mut track.spread, curve_distance_sq(f, now));
@@ -252,8 +300,9 @@ impl CoefficientDynamics {
         }
     }
 
-    /// The fitted motion one horizon after `tick`, once the history is long enough.
-    fn learned_forecast(&mut self, tick: usize) -> Option<Coefficients> {
+    /// The fitted motion one horizon after `tick`, and `near` horizons after it,
+    /// once the history is long enough.
+    fn learned_forecast(&mut self, tick: usize, near: f64) -> Option<(Coefficients, Coefficients)> {
         let first = self.history.front()?.0;
         if tick - first < self.min_history * self.horizon_ticks || self.history.len() < 8 {
             return None;
@@ -266,7 +315,7 @@ impl CoefficientDynamics {
             self.since_search = 0;
         }
         self.since_search += 1;
-        samples.fit(self.omega?).map(|f| f.forecast)
+        samples.fit_at(self.omega?, near).map(|f| (f.forecast, f.near))
     }
 }
 
@@ -285,6 +334,8 @@ struct MotionFit {
     /// Terms per series.
     terms: usize,
     forecast: Coefficients,
+    /// The same at the nearer lag asked for (`fit_at`).
+    near: Coefficients,
 }
 
 impl MotionSamples {
@@ -326,6 +377,11 @@ impl MotionSamples {
     /// Least squares of every series on [1, u] or [1, u, cos ωu, sin ωu], each
     /// evaluated at u = 1 (one horizon ahead).
     fn fit(&self, omega: Option<f64>) -> Option<MotionFit> {
+        self.fit_at(omega, 1.0)
+    }
+
+    /// [`Self::fit`], also evaluated at u = `near`.
+    fn fit_at(&self, omega: Option<f64>, near: f64) -> Option<MotionFit> {
         let k = if omega.is_some() { 4 } else { 2 };
         let row = |u: f64| -> [f64; 4] {
             match omega {
@@ -350,6 +406,8 @@ impl MotionSamples {
         }
         let ch = Cholesky::new(g)?;
         let ahead = DVector::from_column_slice(&row(1.0)[..k]);
+        let nearer = DVector::from_column_slice(&row(near)[..k]);
+        let mut near_values = Vec::with_capacity(self.series.len());
         let (mut r, mut c) = (DVector::<f64>::zeros(k), DVector::<f64>::zeros(k));
         let mut rss = 0.0;
         let mut values = Vec::with_capacity(self.series.len());
@@ -365,9 +423,10 @@ impl MotionSamples {
             let yy: f64 = y.iter().map(|v| v * v).sum();
             rss += w * (yy - c.dot(&r)).max(0.0);
             values.push(c.dot(&ahead));
+            near_values.push(c.dot(&nearer));
         }
-        let forecast = values.chunks(2).map(|v| [v[0], v[1]]).collect();
-        Some(MotionFit { rss, terms: k, forecast })
+        let pairs = |v: &[f64]| v.chunks(2).map(|v| [v[0], v[1]]).collect();
+        Some(MotionFit { rss, terms: k, forecast: pairs(&values), near: pairs(&near_values) })
     }
 }
 
@@ -451,9 +510,18 @@ mod tests {
         let truth = |t: f64| circle(0.0, 50.0 + 10.0 * (0.03 * t).sin());
         let scored = run(truth, 30, 600);
         assert!(scored.len() > 300, "the model takes over: {}", scored.len());
-        let err: f64 = scored.iter().map(|s| s.0).sum::<f64>() / scored.len() as f64;
-        let pers: f64 = scored.iter().map(|s| s.1).sum::<f64>() / scored.len() as f64;
-        // ω comes from a grid, so not exact; persistence errs by 5.5 m on average.
+        let mean = |s: &[(f64, f64)]| {
+            let n = s.len() as f64;
+            (s.iter().map(|s| s.0).sum::<f64>() / n, s.iter().map(|s| s.1).sum::<f64>() / n)
+        };
+        // Taken up on its short forecasts' evidence, it beats persistence from the
+        // first (3.7–5.3 m against 7.1–8.7 m over the first ten ticks) ...
+        let (err, pers) = mean(&scored);
+        assert!(err < 0.1 * pers, "forecast {err} m, persistence {pers} m");
+        assert!(scored[..10].iter().all(|s| s.0 < 0.75 * s.1), "{:?}", &scored[..10]);
+        // ... and once learned over three horizons more, ω comes from a grid, so not
+        // exact; persistence errs by 5.5 m on average.
+        let (err, pers) = mean(&scored[90..]);
         assert!(err < 0.05 * pers, "forecast {err} m, persistence {pers} m");
     }
 
@@ -487,6 +555,27 @@ mod tests {
         // The spread still remembers the first forecasts, made before the filter had
         // a velocity (measured 0.46 m); persistence's is 4 m / √2 per coordinate.
         assert!(f.spread.unwrap() < 0.25 * 4.0 / 2f64.sqrt(), "{:?}", f.spread);
+    }
+
+    #[test]
+    fn short_forecasts_stand_in_until_the_horizon_ones_are_scored() {
+        // A 30-tick horizon; the motion forecasts from tick 60 (two horizons of
+        // history). Its horizon forecasts are first scored at 90, so would count from
+        // 94; the 5-tick ones from 65, so count from 69.
+        let truth = |t: f64| circle(3.0 + 0.2 * t, 40.0);
+        let mut d = CoefficientDynamics::new(30);
+        let first = (0..200)
+            .find(|&k| {
+                d.observe(k, Some(&truth(k as f64)), curve_distance_sq).unwrap().method == Method::Motion
+            })
+            .expect("the motion takes over");
+        assert_eq!(first, 69);
+        // And it is the right choice: the drift is forecast exactly.
+        let f = d.observe(200, Some(&truth(200.0)), curve_distance_sq).unwrap();
+        assert_eq!(f.method, Method::Motion);
+        // Persistence errs by 6 m.
+        let err = curve_distance_sq(&f.b, &truth(230.0)).sqrt();
+        assert!(err < 1e-3, "{err}");
     }
 
     #[test]
