@@ -5,6 +5,17 @@ mod common;
 use boundary_fleet::field::{self, recorded};
 use boundary_fleet::geometry::{is_simple, signed_area};
 
+/// The shipped advected patch with a vertex budget of `budget`.
+fn advected_dye_with_budget(budget: i64) -> boundary_fleet::scenario::Scenario {
+    use boundary_fleet::scenario::BoundaryConfig;
+    let mut s = common::scenario("advected-dye");
+    let BoundaryConfig::Advected { max_vertices, .. } = &mut s.boundary else {
+        panic!("advected-dye is advected")
+    };
+    *max_vertices = budget;
+    s
+}
+
 #[test]
 fn shipped_recording_is_the_documented_synthetic_one() {
     let shipped = std::fs::read_to_string(common::repo().join("assets/recorded-dye.csv")).unwrap();
@@ -79,12 +90,7 @@ fn a_gps_outage_leaves_the_labels_and_the_estimate_intact() {
 
 #[test]
 fn an_advected_patch_stays_within_its_vertex_budget() {
-    use boundary_fleet::scenario::BoundaryConfig;
-    let mut s = common::scenario("advected-dye");
-    let BoundaryConfig::Advected { max_vertices, .. } = &mut s.boundary else {
-        panic!("advected-dye is advected")
-    };
-    *max_vertices = 300;
+    let s = advected_dye_with_budget(300);
     let mut f = field::from_scenario(&s).unwrap();
     let (mut most, mut t) = (0, 0.0);
     let first_perimeter = boundary_fleet::geometry::perimeter(&f.polygon(0.0));
@@ -105,16 +111,11 @@ fn an_advected_patch_stays_within_its_vertex_budget() {
 #[test]
 fn an_advected_contour_that_crosses_itself_is_redrawn_and_keeps_its_area() {
     use boundary_fleet::metrics::delta::valid_area;
-    use boundary_fleet::scenario::BoundaryConfig;
     // 300 vertices: past the budget from about 20 minutes; the chords first cut
     // across a filament at about 93 minutes. The flow is incompressible, so the
     // patch's area (1520.4 m²) is the reference, until the patch splits (at about
     // 143 minutes, after this test's end).
-    let mut s = common::scenario("advected-dye");
-    let BoundaryConfig::Advected { max_vertices, .. } = &mut s.boundary else {
-        panic!("advected-dye is advected")
-    };
-    *max_vertices = 300;
+    let s = advected_dye_with_budget(300);
     let mut f = field::from_scenario(&s).unwrap();
     let area0 = valid_area(&f.polygon(0.0));
     let (mut t, mut warnings, mut checked) = (0.0, Vec::new(), 0);
@@ -136,14 +137,9 @@ fn an_advected_contour_that_crosses_itself_is_redrawn_and_keeps_its_area() {
 #[test]
 fn a_patch_that_comes_apart_keeps_every_piece() {
     use boundary_fleet::metrics::delta::valid_area;
-    use boundary_fleet::scenario::BoundaryConfig;
-    let mut s = common::scenario("advected-dye");
-    let BoundaryConfig::Advected { max_vertices, .. } = &mut s.boundary else {
-        panic!("advected-dye is advected")
-    };
     // With 300 vertices the patch comes apart at about 143 minutes (the largest
     // piece alone would be 1292 of 1526 m²).
-    *max_vertices = 300;
+    let s = advected_dye_with_budget(300);
     let mut f = field::from_scenario(&s).unwrap();
     let area0 = valid_area(&f.polygon(0.0));
     let mut t = 0.0;
@@ -167,13 +163,8 @@ fn a_patch_that_comes_apart_keeps_every_piece() {
 
 #[test]
 fn a_run_whose_true_boundary_crosses_itself_warns_once() {
-    use boundary_fleet::scenario::BoundaryConfig;
-    let mut s = common::scenario("advected-dye");
-    let BoundaryConfig::Advected { max_vertices, .. } = &mut s.boundary else {
-        panic!("advected-dye is advected")
-    };
     // Its contour first crosses itself at 2100 s.
-    *max_vertices = 40;
+    let mut s = advected_dye_with_budget(40);
     s.duration = 2150.0;
     let out = common::run_with_history(&s);
     let warned: Vec<_> = out.events.iter().filter(|e| e.text.contains("crossed itself")).collect();

@@ -3,6 +3,7 @@
 
 mod common;
 
+use boundary_fleet::scenario::{LostBoat, Scenario};
 use boundary_fleet::simulation::MetricRow;
 
 /// A static circle of radius 20 m (an advected patch in still water).
@@ -148,35 +149,10 @@ fn recorded_dye_stays_under_13_percent_and_beats_the_baseline() {
     under_13_percent_and_beats_baseline("recorded-dye");
 }
 
-/// Three boats on a still circle (r = 20 m, half its length 63 m); robot 1's
+/// Three boats on the still circle (r = 20 m, half its length 63 m); robot 1's
 /// thrusters die at 50 s and a 0.4 m/s current carries it off.
-fn drifting_boat(lost_boat: &str) -> boundary_fleet::scenario::Scenario {
-    let text = format!(
-        r#"
-name = "drift"
-duration = 400.0
-dt = 0.05
-sample_period = 1.0
-seed = 1
-[boundary]
-kind = "advected"
-center = [0.0, 0.0]
-radius = 20.0
-cell_size = 100.0
-strength = 0.0
-[fleet]
-robots = 3
-mode = "physics"
-speed = 1.0
-gain = 0.05
-start = [[25.0, 0.0], [-25.0, 0.0], [0.0, 25.0]]
-lost_boat = "{lost_boat}"
-[boat]
-preset = "heron"
-[estimator]
-fourier = 4
-poly = 0
-window = 150
+fn drifting_boat(lost_boat: LostBoat) -> Scenario {
+    let faults = r#"
 [[faults.thruster_stuck]]
 robot = 1
 side = "port"
@@ -189,20 +165,29 @@ at = 50.0
 at = 50.0
 duration = 350.0
 velocity = [0.4, 0.0]
-"#
-    );
-    common::scenario_from(&text)
+"#;
+    // The one-boat circle, made three (the faults name robot 1, so before parsing).
+    let text = circle_scenario(faults)
+        .replace("duration = 300.0", "duration = 400.0")
+        .replace("robots = 1", "robots = 3")
+        .replace("gain = 0.0", "gain = 0.05")
+        .replace("start = [[25.0, 0.0]]", "start = [[25.0, 0.0], [-25.0, 0.0], [0.0, 25.0]]")
+        .replace("window = 100", "window = 150");
+    let mut s = common::scenario_from(&text);
+    assert_eq!(s.robots(), 3);
+    s.fleet.lost_boat = lost_boat;
+    s
 }
 
 #[test]
 fn a_lost_boat_ends_the_run_unless_it_is_to_drop_out() {
     use boundary_fleet::runner::{self, RunOptions};
     // By default the run fails, naming the boat.
-    let err = runner::run(&drifting_boat("end-run"), &RunOptions::default()).map(|_| ()).unwrap_err();
+    let err = runner::run(&drifting_boat(LostBoat::EndRun), &RunOptions::default()).map(|_| ()).unwrap_err();
     let text = err.to_string();
     assert!(text.contains("boat 1 was lost"), "{text}");
     // With drop-out it leaves the fleet as a dropout would, and the others go on.
-    let out = common::run_with_history(&drifting_boat("drop-out"));
+    let out = common::run_with_history(&drifting_boat(LostBoat::DropOut));
     let lost = out.events.iter().find(|e| e.text.contains("lost the boundary")).expect("an event");
     assert!(lost.warning && lost.text.starts_with("robot 1 ") && lost.t > 50.0, "{lost:?}");
     let last = out.history.last().unwrap();
