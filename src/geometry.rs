@@ -123,16 +123,27 @@ pub fn resample_closed(poly: &[DVec2], n: usize) -> Vec<DVec2> {
 /// `Intersections`) instead of testing every pair of edges.
 const BRUTE_FORCE_VERTICES: usize = 2000;
 
-/// The pieces of a self-crossing polygon's region (every point it winds around,
-/// by the non-zero rule), each as its outer ring, counter-clockwise, with its
-/// holes filled; largest first, with the whole region's area.
-pub fn region_outlines(poly: &[DVec2]) -> (Vec<Vec<DVec2>>, f64) {
+/// `poly` as a geo polygon (no holes), for its boolean operations.
+pub fn to_geo(poly: &[DVec2]) -> geo::Polygon<f64> {
+    let ring: Vec<geo::Coord<f64>> = poly.iter().map(|p| geo::Coord { x: p.x, y: p.y }).collect();
+    geo::Polygon::new(geo::LineString::new(ring), vec![])
+}
+
+/// The region a polygon winds around, by the non-zero rule (in either direction),
+/// as valid pieces: a self-crossing outline made valid.
+pub fn non_zero_region(poly: &geo::Polygon<f64>) -> geo::MultiPolygon<f64> {
+    use geo::BooleanOps;
     use geo::algorithm::bool_ops::{FillRule, OpType};
-    use geo::{Area, BooleanOps, Coord, LineString, Polygon};
-    let ring: Vec<Coord<f64>> = poly.iter().map(|p| Coord { x: p.x, y: p.y }).collect();
-    let region = Polygon::new(LineString::new(ring), vec![]);
-    let empty = Polygon::new(LineString::new(vec![]), vec![]);
-    let pieces = region.boolean_op_with_fill_rule(&empty, OpType::Union, FillRule::NonZero);
+    let empty = geo::Polygon::new(geo::LineString::new(vec![]), vec![]);
+    poly.boolean_op_with_fill_rule(&empty, OpType::Union, FillRule::NonZero)
+}
+
+/// The pieces of a self-crossing polygon's region ([`non_zero_region`]), each as
+/// its outer ring, counter-clockwise, with its holes filled; largest first, with
+/// the whole region's area.
+pub fn region_outlines(poly: &[DVec2]) -> (Vec<Vec<DVec2>>, f64) {
+    use geo::Area;
+    let pieces = non_zero_region(&to_geo(poly));
     let mut outlines: Vec<Vec<DVec2>> = pieces
         .0
         .iter()

@@ -7,18 +7,12 @@
 //! step is needed.
 
 use geo::algorithm::bool_ops::{FillRule, OpType};
-use geo::{Area, BooleanOps, Coord, LineString, Polygon};
+use geo::{Area, BooleanOps, Polygon};
 
-use crate::geometry::DVec2;
-
-fn to_geo(poly: &[DVec2]) -> Polygon<f64> {
-    let ring: Vec<Coord<f64>> = poly.iter().map(|p| Coord { x: p.x, y: p.y }).collect();
-    Polygon::new(LineString::new(ring), vec![])
-}
+use crate::geometry::{DVec2, non_zero_region, to_geo};
 
 fn valid_area_of(p: &Polygon<f64>) -> f64 {
-    let empty = Polygon::new(LineString::new(vec![]), vec![]);
-    p.boolean_op_with_fill_rule(&empty, OpType::Union, FillRule::NonZero).unsigned_area()
+    non_zero_region(p).unsigned_area()
 }
 
 /// Area of a polygon made valid by the non-zero rule.
