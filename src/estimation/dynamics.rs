@@ -30,8 +30,9 @@
 //! simulation uses δ between the two curves, which no parameterization can fool).
 //! The motion is used once it has been scored [`MIN_SCORES`] times and while its
 //! running score is lower by [`SWITCH_MARGIN`]; persistence otherwise. Until its
-//! horizon forecasts have been scored, its forecasts a sixth of the horizon ahead,
-//! scored the same way, stand in (relative to persistence's at that lag). The RMS distance of the
+//! horizon forecasts have been scored, its forecasts a sixth of the horizon ahead
+//! stand in, scored by the curves' RMS distance relative to persistence's at that
+//! lag. The RMS distance of the
 //! chosen method's past forecasts to those fits gives the forecast's spread.
 //! (Adding the fit's own polynomial extrapolation as a third candidate was
 //! measured and made the shipped scenarios' forecasts worse: judged against later
@@ -201,7 +202,7 @@ impl CoefficientDynamics {
         score: impl Fn(&[[f64; 2]], &[[f64; 2]]) -> f64,
     ) -> Option<CoefficientForecast> {
         let now = in_standard_phase(b?);
-        self.score(tick, &now, &score);
+        Self::score_queue(&mut self.pending, &mut self.tracks, tick, &now, &score);
         // The short forecasts only rank the methods among themselves: the curves' RMS
         // distance does that as well as δ, at a fraction of its cost.
         let rms = |f: &[[f64; 2]], now: &[[f64; 2]]| curve_distance_sq(f, now).sqrt();
@@ -271,10 +272,6 @@ impl CoefficientDynamics {
             Some(ratio * scored(&self.tracks[0])?).filter(|e| e.is_finite())
         })?;
         Some(margin * error)
-    }
-
-    fn score(&mut self, tick: usize, now: &[[f64; 2]], score: &impl Fn(&[[f64; 2]], &[[f64; 2]]) -> f64) {
-        Self::score_queue(&mut self.pending, &mut self.tracks, tick, now, score);
     }
 
     /// Score the forecasts of `queue` due at `tick` against `now` into `tracks`.
@@ -570,7 +567,7 @@ mod tests {
             })
             .expect("the motion takes over");
         assert_eq!(first, 69);
-        // And it is the right choice: the drift is forecast exactly.
+        // And it is the right choice: the drift is forecast closely.
         let f = d.observe(200, Some(&truth(200.0)), curve_distance_sq).unwrap();
         assert_eq!(f.method, Method::Motion);
         // Persistence errs by 6 m.

@@ -44,8 +44,8 @@ pub struct AdvectedField {
     /// Whether the last refinement spaced the points wider than `max_segment`.
     over_budget: bool,
     steps_since_check: usize,
-    /// Times the contour was redrawn as its region's outline.
-    redrawn: usize,
+    /// Whether the contour has been redrawn as its region's outline (warned once).
+    redrawn: bool,
     /// Warnings for the timeline, (t, text), until taken.
     warnings: Vec<(f64, String)>,
     /// Whether a redrawing has found the region in pieces (warned once).
@@ -72,7 +72,7 @@ impl AdvectedField {
             contour,
             over_budget: false,
             steps_since_check: 0,
-            redrawn: 0,
+            redrawn: false,
             warnings: Vec::new(),
             came_apart: false,
         };
@@ -117,7 +117,7 @@ impl AdvectedField {
         if pieces.is_empty() {
             return;
         }
-        if self.redrawn == 0 {
+        if !self.redrawn {
             let spacing = crate::geometry::perimeter(&self.points) / self.points.len() as f64;
             self.warnings.push((
                 self.t,
@@ -141,14 +141,8 @@ impl AdvectedField {
                 ),
             ));
         }
-        let outline = crate::geometry::join_by_bridges(&pieces);
-        self.points = outline;
-        self.redrawn += 1;
-    }
-
-    /// Times the contour has been redrawn as its region's outline.
-    pub fn times_redrawn(&self) -> usize {
-        self.redrawn
+        self.points = crate::geometry::join_by_bridges(&pieces);
+        self.redrawn = true;
     }
 
     fn step(&mut self, h: f64) {
