@@ -185,6 +185,10 @@ fn run_set_changes_a_key_and_checks_it_as_the_file_would() {
     let run = |set: &str| bin().arg("run").arg(&path).args(["--set", set, "--quiet"]).output().unwrap();
     let out = run("estimator.poly=9");
     assert_one_clear_line(&String::from_utf8_lossy(&out.stderr), &path, "estimator.poly");
+    let out = run("estimator.relabel=1.5");
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_one_clear_line(&err, &path, "estimator.relabel");
+    assert!(err.contains("must be a number between 0 and 1 (got 1.5)"), "{err}");
     let out = run("estimator.polyy=1");
     assert_one_clear_line(&String::from_utf8_lossy(&out.stderr), &path, "unknown field `polyy`");
     let err = String::from_utf8_lossy(&run("estimator.poly=0,1").stderr).to_string();

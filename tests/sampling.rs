@@ -76,7 +76,9 @@ fn boats_acquire_a_small_dye_patch_quickly_and_enclose_it() {
 
 #[test]
 fn shipped_physics_scenarios_keep_their_accuracy() {
-    // Measured: recorded-dye 2.87 % against the baseline's 16.3 %; advected-dye 5.82 %.
+    // Measured: recorded-dye 2.87 % against the baseline's 16.3 %; paper-analytic-boats
+    // 8.80 % against 12.4 % (0.71; goal 0.5, under the floor its fleet's mean GPS bias
+    // sets: README); advected-dye in `relabelling_cuts_the_advected_patchs_error`.
     let rec = runner::run(&common::scenario("recorded-dye"), &RunOptions::default()).unwrap().summary;
     assert!(
         mean(&rec.delta) < 0.5 * mean(&rec.baseline_delta),
@@ -85,8 +87,32 @@ fn shipped_physics_scenarios_keep_their_accuracy() {
         rec.baseline_delta
     );
     assert!(mean(&rec.delta) < 0.035, "{:?}", rec.delta);
-    let adv = runner::run(&common::scenario("advected-dye"), &RunOptions::default()).unwrap().summary;
-    assert!(mean(&adv.delta) < 0.06, "{:?}", adv.delta);
+    let pab = runner::run(&common::scenario("paper-analytic-boats"), &RunOptions::default()).unwrap().summary;
+    assert!(mean(&pab.delta) < 0.09, "{:?}", pab.delta);
+    assert!(
+        mean(&pab.delta) < 0.75 * mean(&pab.baseline_delta),
+        "{:?} vs {:?}",
+        pab.delta,
+        pab.baseline_delta
+    );
+}
+
+#[test]
+fn relabelling_cuts_the_advected_patchs_error() {
+    // The shipped advected-dye pulls the ring's labels halfway to the estimate's
+    // nearest point; the same run with the ring's labels as they come is the reference.
+    let shipped = common::scenario("advected-dye");
+    assert_eq!(shipped.estimator.relabel, 0.5);
+    let mut ring_labels = shipped.clone();
+    ring_labels.estimator.relabel = 0.0;
+    let on = runner::run(&shipped, &RunOptions::default()).unwrap().summary;
+    let off = runner::run(&ring_labels, &RunOptions::default()).unwrap().summary;
+    // Measured: δ mean 4.79 % against 5.51 %, max 6.78 % against 10.8 %.
+    assert!(mean(&on.delta) < 0.9 * mean(&off.delta), "{:?} vs {:?}", on.delta, off.delta);
+    assert!(on.delta.max.unwrap() < 0.75 * off.delta.max.unwrap(), "{:?} vs {:?}", on.delta, off.delta);
+    assert!(mean(&on.delta) < 0.05, "{:?}", on.delta);
+    // Against the polygon through the same (relabelled) samples: 0.502 (goal 0.5).
+    assert!(mean(&on.delta) < 0.52 * mean(&on.baseline_delta), "{:?} vs {:?}", on.delta, on.baseline_delta);
 }
 
 #[test]

@@ -86,6 +86,8 @@ fn paper_analytic_summary_is_unchanged() {
 /// crossings, the relative GPS bias, and the full 3-DOF boat model (δ 9.63 /
 /// 16.7 %, was 12.0 / 23.6 %). The bias offsets use the curve's analytic normal
 /// (`CurveFit::normal_residuals`); with a finite difference, δ differed by 2e-8 relative.
+/// Re-pinned again for the boats' speed from a Kalman filter of their fixes
+/// (`control::motion`): enclosed at 45.9 s, δ 8.80 / 15.8 %.
 #[test]
 fn paper_analytic_boats_summary_is_unchanged() {
     let out = runner::run(&with_paper_model("paper-analytic-boats"), &RunOptions::default()).unwrap();
@@ -93,15 +95,15 @@ fn paper_analytic_boats_summary_is_unchanged() {
     assert_pinned(
         &out.summary,
         &Pinned {
-            enclosed_at_s: 47.975,
-            samples: 2668,
-            ring_messages: 12215,
-            ring_bytes: 58697027,
-            delta: [0.09633240830329177, 0.16677664060059622, 0.13202745272063318],
-            forecast_delta: [0.23636360788890662, 0.45749733485900684, 0.2113301469195591],
-            baseline_delta: [0.119300920156054, 0.2113476063271827, 0.15819320316915528],
-            tracking_error_m: [0.11886969124459464, 0.27313961515146423, 0.09799315077284966],
-            distribution_error: [1.5181159381068436, 9.40952700787483, 1.323037178922083],
+            enclosed_at_s: 45.875,
+            samples: 2665,
+            ring_messages: 12225,
+            ring_bytes: 58833909,
+            delta: [0.08803475562972021, 0.1584604411877577, 0.05910782593316228],
+            forecast_delta: [0.21276574742156057, 0.37594380773424657, 0.19145914670986944],
+            baseline_delta: [0.12426199537938125, 0.2075394374791629, 0.11354353846645204],
+            tracking_error_m: [0.12564557054986647, 0.2934524793099009, 0.05410512986239908],
+            distribution_error: [1.4200271565978713, 8.778918501946526, 0.868409839660868],
         },
     );
 }

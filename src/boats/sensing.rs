@@ -41,6 +41,11 @@ impl Sensor {
         Self { cfg, rng, bias, last_t: None, outages }
     }
 
+    /// The receiver's current bias: ground truth, for diagnostics only.
+    pub fn bias(&self) -> DVec2 {
+        self.bias
+    }
+
     pub fn in_outage(&self, t: f64) -> bool {
         self.outages.iter().any(|&(a, b)| t >= a && t < b)
     }

@@ -2,53 +2,16 @@
 //!
 //! Surge force = drag feed-forward at the commanded speed + `speed_gain` × speed
 //! error; yaw moment = damping feed-forward + `yaw_gain` × yaw-rate error. Speed
-//! and yaw rate come from the boat's own readings (differenced position fixes and
-//! headings, low-pass filtered), never from ground truth.
+//! and yaw rate come from the boat's own readings (`motion`), never from ground
+//! truth.
 //!
 //! Mixing: T_port = F/2 − M/(2 y_t), T_stbd = F/2 + M/(2 y_t). When a thruster
 //! would saturate, turning wins: M is kept and F is reduced, because losing the
 //! turn loses the boundary while losing speed only delays the boat.
 
+use super::motion::MotionEstimate;
 use crate::boats::Thrust;
 use crate::boats::hull::BoatParams;
-use crate::boats::sensing::Reading;
-use crate::geometry::{DVec2, wrap_angle};
-
-/// Time constant of the speed and yaw-rate estimate filters, s.
-const ESTIMATE_TAU: f64 = 0.5;
-
-#[derive(Debug, Clone, Default)]
-pub struct MotionEstimate {
-    last: Option<(f64, DVec2, f64)>,
-    last_heading: Option<(f64, f64)>,
-    pub surge: f64,
-    pub yaw_rate: f64,
-}
-
-impl MotionEstimate {
-    /// Update from one reading.
-    pub fn update(&mut self, r: &Reading) {
-        if let Some((t0, h0)) = self.last_heading {
-            let dt = r.t - t0;
-            if dt > 0.0 {
-                let a = 1.0 - (-dt / ESTIMATE_TAU).exp();
-                self.yaw_rate += (wrap_angle(r.heading - h0) / dt - self.yaw_rate) * a;
-            }
-        }
-        self.last_heading = Some((r.t, r.heading));
-        if let Some(fix) = r.fix {
-            if let Some((t0, p0, _)) = self.last {
-                let dt = r.t - t0;
-                if dt > 0.0 {
-                    let a = 1.0 - (-dt / ESTIMATE_TAU).exp();
-                    let fwd = DVec2::new(r.heading.cos(), r.heading.sin());
-                    self.surge += ((fix - p0).dot(fwd) / dt - self.surge) * a;
-                }
-            }
-            self.last = Some((r.t, fix, r.heading));
-        }
-    }
-}
 
 /// Thrust for a commanded surge speed and yaw rate.
 pub fn mix(p: &BoatParams, est: &MotionEstimate, speed_cmd: f64, yaw_rate_cmd: f64) -> Thrust {

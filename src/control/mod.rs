@@ -1,9 +1,11 @@
 //! Control: from sensor readings and ring messages to thruster commands.
 //!
 //! `spacing` is the paper's equal-spacing speed law (eq. 6), `tracker` the
-//! bang-bang boundary tracker, and `mixer` the speed and yaw-rate loops that turn
-//! (speed, turn rate) into port and starboard thrust.
+//! bang-bang boundary tracker, `motion` a boat's estimate of its own speed and yaw
+//! rate, and `mixer` the speed and yaw-rate loops that turn (speed, turn rate) into
+//! port and starboard thrust.
 
 pub mod mixer;
+pub mod motion;
 pub mod spacing;
 pub mod tracker;

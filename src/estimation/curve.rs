@@ -182,11 +182,36 @@ impl CurveFit {
             .collect()
     }
 
+    /// The curve parameter near `s0`, within `max_shift` of it, whose point γ̂(t, s)
+    /// is nearest `p`: Gauss–Newton on s, from `s0`.
+    pub fn nearest_parameter(&self, t: f64, p: DVec2, s0: f64, max_shift: f64) -> f64 {
+        let mut g = vec![0.0; self.basis.fourier_len()];
+        let mut b = vec![[0.0; 2]; self.basis.fourier_len()];
+        self.coefficients_into(t, &mut b);
+        let mut s = s0;
+        for _ in 0..NEAREST_ITERATIONS {
+            let (point, tangent) = point_and_tangent(&self.basis, &b, s, &mut g);
+            let speed_sq = tangent.length_squared();
+            if speed_sq <= f64::MIN_POSITIVE {
+                break;
+            }
+            let step = (p - point).dot(tangent) / speed_sq;
+            s = (s + step).clamp(s0 - max_shift, s0 + max_shift);
+            if step.abs() < 1e-9 {
+                break;
+            }
+        }
+        s
+    }
+
     /// K points with their predictive σ.
     pub fn curve_with_sigma(&self, t: f64, k: usize) -> Vec<(DVec2, f64)> {
         self.curve(t, k).into_iter().zip(self.predictive_sigmas(t, k)).collect()
     }
 }
+
+/// Gauss–Newton steps of [`CurveFit::nearest_parameter`].
+const NEAREST_ITERATIONS: usize = 6;
 
 /// K points of the curve whose Fourier coefficients (x, y) are `b`: Σ_b g_b(j/K) B_b.
 pub fn fourier_curve(basis: &Basis, b: &[[f64; 2]], k: usize) -> Vec<DVec2> {

@@ -7,6 +7,7 @@
 //! - `window`: a robot's sliding window of its last k samples, with forgetting;
 //! - `fusion`: the ring protocol of Sec. 5.4 that sums the windows;
 //! - `curve`: a solved fit, evaluated at any t with its predictive σ;
+//! - `relabel`: the ring's labels pulled part of the way towards the estimate;
 //! - `dynamics`: forecasting by the learned motion of the curve's coefficients;
 //! - `kalman`: a Kalman filter of the coefficients, a forecast candidate of `dynamics`;
 //! - `baseline`: the polygon-through-the-last-lap comparison;
@@ -23,6 +24,7 @@ pub mod gps_bias;
 pub mod information;
 pub mod kalman;
 pub mod pass;
+pub mod relabel;
 pub mod rls;
 pub mod samples_csv;
 pub mod user_fit;

@@ -48,6 +48,11 @@ pub struct EstimatorConfig {
     /// against the fused curve (`estimation::gps_bias`).
     #[serde(default)]
     pub relative_gps_bias: bool,
+    /// Share of the way each new sample's s is moved towards the parameter of the
+    /// nearest point on the current estimate (`estimation::relabel`); 0 (default)
+    /// keeps the ring's labels as they come.
+    #[serde(default)]
+    pub relabel: f64,
     /// Points on each drawn/evaluated curve.
     #[serde(default = "default_points")]
     pub points: i64,
@@ -82,6 +87,7 @@ impl Default for EstimatorConfig {
             forecast: default_forecast(),
             forecast_model: default_forecast_model(),
             relative_gps_bias: false,
+            relabel: 0.0,
             points: default_points(),
         }
     }
@@ -100,6 +106,7 @@ impl EstimatorConfig {
             ));
         }
         check_range("forecast", self.forecast, 0.0, 1e6)?;
+        check_range("relabel", self.relabel, 0.0, 1.0)?;
         check_count("points", self.points, 8, 100_000)?;
         Ok(())
     }

@@ -23,6 +23,7 @@ use crate::estimation::fusion::{FleetEstimator, FusedPair};
 use crate::estimation::gps_bias::RelativeBias;
 use crate::estimation::kalman::{CoefficientFilter, Motion};
 use crate::estimation::pass::FusionPass;
+use crate::estimation::relabel::Relabel;
 use crate::estimation::{CurveFit, Sample};
 use crate::geometry::DVec2;
 use crate::metrics::delta;
@@ -146,6 +147,8 @@ pub struct EstimationStage {
     withheld: Option<f64>,
     dynamics: Option<CoefficientDynamics>,
     bias: Option<RelativeBias>,
+    /// The ring's labels pulled towards the estimate (`[estimator] relabel`).
+    relabel: Option<Relabel>,
     points: usize,
     horizon: f64,
     /// Samples per lap of the boundary, per metre of it: 1 / (cruise speed × sample period).
@@ -192,6 +195,7 @@ impl EstimationStage {
             }
         };
         let bias = e.relative_gps_bias.then(|| RelativeBias::new(s.robots(), per_robot));
+        let relabel = (e.relabel > 0.0).then(|| Relabel::new(e.relabel));
         Self {
             estimator,
             wire: s.network.wire,
@@ -203,6 +207,7 @@ impl EstimationStage {
             withheld: None,
             dynamics,
             bias,
+            relabel,
             points: e.points as usize,
             horizon: horizon_ticks as f64 * tick_period,
             samples_per_metre: 1.0 / (s.fleet.speed * s.sample_period),
@@ -220,6 +225,11 @@ impl EstimationStage {
             let sample = match &mut self.bias {
                 Some(b) => b.correct(robot, sample),
                 None => sample,
+            };
+            // Against the last tick's estimate, the newest the fleet has.
+            let sample = match (&self.relabel, &self.current) {
+                (Some(r), Some(e)) => r.apply(&e.fit, sample),
+                _ => sample,
             };
             self.estimator.add_sample(robot, sample);
         }

@@ -539,6 +539,11 @@ impl Simulation {
         self.sensing.reading(i)
     }
 
+    /// Robot i's GPS bias now: ground truth, which the fleet never sees.
+    pub fn gps_bias(&self, i: usize) -> DVec2 {
+        self.sensing.gps_bias(i)
+    }
+
     pub fn fleet(&self) -> &Fleet {
         &self.fleet
     }

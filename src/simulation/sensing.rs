@@ -5,7 +5,7 @@
 use super::event::Event;
 use super::fleet::Fleet;
 use crate::boats::sensing::{Reading, Sensor, bow_point};
-use crate::control::mixer::MotionEstimate;
+use crate::control::motion::MotionEstimate;
 use crate::field::BoundaryField;
 use crate::geometry::DVec2;
 use crate::scenario::{Mode, Scenario};
@@ -61,7 +61,7 @@ impl SensingStage {
         Self {
             sensors,
             readings: vec![None; n],
-            motion: vec![MotionEstimate::default(); n],
+            motion: vec![MotionEstimate::new(s.sensing.gps_noise); n],
             track_motion: s.fleet.mode == Mode::Physics,
             first_inside: vec![None; n],
             found: vec![s.fleet.mode == Mode::Kinematic; n],
@@ -135,6 +135,11 @@ impl SensingStage {
     /// Robot i's latest reading.
     pub fn reading(&self, i: usize) -> Option<&Reading> {
         self.readings[i].as_ref()
+    }
+
+    /// Robot i's receiver bias (ground truth, for diagnostics).
+    pub fn gps_bias(&self, i: usize) -> DVec2 {
+        self.sensors[i].bias()
     }
 
     pub fn motion(&self, i: usize) -> &MotionEstimate {
