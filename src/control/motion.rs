@@ -74,11 +74,6 @@ impl MotionEstimate {
         Self { fix_variance: sigma * sigma, filter: None, last_heading: None, surge: 0.0, yaw_rate: 0.0 }
     }
 
-    /// The filtered velocity over ground, once there has been a fix.
-    pub fn velocity(&self) -> Option<DVec2> {
-        self.filter.map(|(_, [x, y])| DVec2::new(x.v, y.v))
-    }
-
     /// Update from one reading.
     pub fn update(&mut self, r: &Reading) {
         if let Some((t0, h0)) = self.last_heading {
