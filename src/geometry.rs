@@ -62,19 +62,46 @@ pub fn nearest_edge(p: DVec2, poly: &[DVec2]) -> (usize, f64) {
 /// Where `p` projects onto a closed polygon: (arc length from vertex 0 to the
 /// nearest point, as a fraction of the perimeter, and the distance to it).
 pub fn arc_fraction(p: DVec2, poly: &[DVec2]) -> (f64, f64) {
-    let n = poly.len();
-    let (mut along, mut best) = (0.0, (0.0, f64::INFINITY));
-    for i in 0..n {
-        let (a, b) = (poly[i], poly[(i + 1) % n]);
-        let (q, u) = closest_on_segment(p, a, b);
-        let d = q.distance(p);
-        let len = a.distance(b);
-        if d < best.1 {
-            best = (along + u * len, d);
+    ArcLengths::new(poly).fraction(p)
+}
+
+/// A closed polygon with its edges' arc length from vertex 0, measured once for
+/// many [`ArcLengths::fraction`] queries (a tick of a large fleet asks hundreds).
+pub struct ArcLengths<'a> {
+    poly: &'a [DVec2],
+    /// Per edge, the arc length at its start and its length.
+    edges: Vec<(f64, f64)>,
+    perimeter: f64,
+}
+
+impl<'a> ArcLengths<'a> {
+    pub fn new(poly: &'a [DVec2]) -> Self {
+        let n = poly.len();
+        let mut edges = Vec::with_capacity(n);
+        let mut along = 0.0;
+        for i in 0..n {
+            let len = poly[i].distance(poly[(i + 1) % n]);
+            edges.push((along, len));
+            along += len;
         }
-        along += len;
+        Self { poly, edges, perimeter: along }
     }
-    (if along > 0.0 { best.0 / along } else { 0.0 }, best.1)
+
+    /// [`arc_fraction`] of `p`.
+    pub fn fraction(&self, p: DVec2) -> (f64, f64) {
+        let (poly, n) = (self.poly, self.poly.len());
+        let (mut best, mut best_d2) = (0.0, f64::INFINITY);
+        for i in 0..n {
+            let (q, u) = closest_on_segment(p, poly[i], poly[(i + 1) % n]);
+            let d2 = q.distance_squared(p);
+            if d2 < best_d2 {
+                let (along, len) = self.edges[i];
+                best = along + u * len;
+                best_d2 = d2;
+            }
+        }
+        (if self.perimeter > 0.0 { best / self.perimeter } else { 0.0 }, best_d2.sqrt())
+    }
 }
 
 /// Intersection of segment `a..b` with segment `c..d`: fractions `(u along ab, v along cd)`.

@@ -35,18 +35,22 @@ impl KinematicRobot {
 
     fn project(&self, poly: &[DVec2]) -> (usize, DVec2) {
         let n = poly.len();
-        let candidates: Box<dyn Iterator<Item = usize>> = if n == self.vertex_count && n > 2 * LOCAL_SEARCH {
-            Box::new((0..2 * LOCAL_SEARCH).map(move |k| (self.segment + n - LOCAL_SEARCH + k) % n))
+        // Segments start..start + count, wrapping round.
+        let (start, count) = if n == self.vertex_count && n > 2 * LOCAL_SEARCH {
+            ((self.segment + n - LOCAL_SEARCH) % n, 2 * LOCAL_SEARCH)
         } else {
-            Box::new(0..n)
+            (0, n)
         };
         let mut best = (0, self.position, f64::INFINITY);
-        for i in candidates {
-            let (c, _) = closest_on_segment(self.position, poly[i], poly[(i + 1) % n]);
+        let mut i = start;
+        for _ in 0..count {
+            let next = if i + 1 == n { 0 } else { i + 1 };
+            let (c, _) = closest_on_segment(self.position, poly[i], poly[next]);
             let d = c.distance_squared(self.position);
             if d < best.2 {
                 best = (i, c, d);
             }
+            i = next;
         }
         (best.0, best.1)
     }

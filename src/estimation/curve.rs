@@ -5,10 +5,14 @@
 //! The predictive standard deviation at a point is σ √(hᵀ P⁻¹ h).
 
 use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
+use rayon::prelude::*;
 
 use super::Sample;
 use super::basis::Basis;
 use crate::geometry::DVec2;
+
+/// Samples per thread's share, at least, in [`CurveFit::normal_scatter`].
+const SCATTER_CHUNK: usize = 512;
 
 /// What hᵀP⁻¹h is computed from: the factorisation the fit itself was solved with, so
 /// that σ and C̃ always agree on which directions the data determine. (A separate
@@ -80,11 +84,14 @@ impl CurveFit {
         let g_len = self.basis.fourier_len();
         let mut f = [0.0; 8];
         self.basis.poly_terms(t, &mut f[..self.basis.poly + 1]);
+        // C is column-major: x's coefficients, then y's.
+        let (cx, cy) = self.c.as_slice().split_at(self.c.nrows());
         b.fill([0.0; 2]);
         for (a, fa) in f.iter().enumerate().take(self.basis.poly + 1) {
-            for (j, bj) in b.iter_mut().enumerate() {
-                bj[0] += fa * self.c[(a * g_len + j, 0)];
-                bj[1] += fa * self.c[(a * g_len + j, 1)];
+            let rows = a * g_len..(a + 1) * g_len;
+            for ((bj, x), y) in b.iter_mut().zip(&cx[rows.clone()]).zip(&cy[rows]) {
+                bj[0] += fa * x;
+                bj[1] += fa * y;
             }
         }
     }
@@ -157,29 +164,38 @@ impl CurveFit {
     /// component along the curve's normal at the sample's s. Errors along the curve
     /// (in the labels s) do not move the boundary, so they are left out.
     pub fn normal_scatter<'a>(&self, samples: impl IntoIterator<Item = &'a Sample>) -> f64 {
-        let (mut sum, mut n) = (0.0, 0usize);
-        for (_, across) in self.normal_residuals(samples) {
-            sum += across.powi(2);
-            n += 1;
-        }
-        let dof = n.saturating_sub(self.basis.dim()).max(1);
+        // A large fleet's window holds thousands of samples, scored every tick, so
+        // they are spread over the threads; the squares are summed in order, as one
+        // thread would, so the result does not depend on how they were split.
+        let samples: Vec<&Sample> = samples.into_iter().collect();
+        let squares: Vec<f64> = samples
+            .par_iter()
+            .with_min_len(SCATTER_CHUNK)
+            .map_init(|| self.scratch(), |(g, b), smp| self.normal_residual(smp, g, b).1.powi(2))
+            .collect();
+        let sum = squares.iter().fold(0.0, |sum, sq| sum + sq);
+        let dof = squares.len().saturating_sub(self.basis.dim()).max(1);
         (sum / dof as f64).sqrt()
     }
 
     /// Per sample, the curve's unit normal at (t, s) (zero where the curve has no
     /// tangent) and the residual p − γ̂(t, s) along it.
     pub fn normal_residuals<'a>(&self, samples: impl IntoIterator<Item = &'a Sample>) -> Vec<(DVec2, f64)> {
-        let mut g = vec![0.0; self.basis.fourier_len()];
-        let mut b = vec![[0.0; 2]; self.basis.fourier_len()];
-        samples
-            .into_iter()
-            .map(|smp| {
-                self.coefficients_into(smp.t, &mut b);
-                let (point, tangent) = point_and_tangent(&self.basis, &b, smp.s, &mut g);
-                let normal = DVec2::new(tangent.y, -tangent.x).normalize_or_zero();
-                (normal, (smp.p - point).dot(normal))
-            })
-            .collect()
+        let (mut g, mut b) = self.scratch();
+        samples.into_iter().map(|smp| self.normal_residual(smp, &mut g, &mut b)).collect()
+    }
+
+    /// Buffers for [`CurveFit::normal_residual`]: g(s), and B(t).
+    fn scratch(&self) -> (Vec<f64>, Vec<[f64; 2]>) {
+        (vec![0.0; self.basis.fourier_len()], vec![[0.0; 2]; self.basis.fourier_len()])
+    }
+
+    /// One sample's unit normal and residual along it, with buffers from [`CurveFit::scratch`].
+    fn normal_residual(&self, smp: &Sample, g: &mut [f64], b: &mut [[f64; 2]]) -> (DVec2, f64) {
+        self.coefficients_into(smp.t, b);
+        let (point, tangent) = point_and_tangent(&self.basis, b, smp.s, g);
+        let normal = DVec2::new(tangent.y, -tangent.x).normalize_or_zero();
+        (normal, (smp.p - point).dot(normal))
     }
 
     /// The curve parameter near `s0`, within `max_shift` of it, whose point γ̂(t, s)

@@ -7,7 +7,7 @@
 
 use crate::estimation::Sample;
 use crate::field::BoundaryField;
-use crate::geometry::{arc_fraction, perimeter, wrap_unit};
+use crate::geometry::{ArcLengths, perimeter, wrap_unit};
 use crate::scenario::LabelSource;
 
 /// Weight of each sample in the running origin offset between the labels and the truth.
@@ -46,9 +46,10 @@ impl SampleTruthStage {
         }
         let truth = field.polygon(t);
         let length = perimeter(&truth);
+        let arcs = ArcLengths::new(&truth);
         let (mut offset, mut label_sq, mut n) = (0.0, 0.0, 0usize);
         for (_, s) in labelled.iter_mut() {
-            let (true_s, distance) = arc_fraction(s.p, &truth);
+            let (true_s, distance) = arcs.fraction(s.p);
             if self.labels == LabelSource::Truth {
                 // Keep the lap count, so that s still increases across laps.
                 s.s += wrap_unit(true_s - s.s);
