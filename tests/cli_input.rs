@@ -189,6 +189,13 @@ fn run_set_changes_a_key_and_checks_it_as_the_file_would() {
     let err = String::from_utf8_lossy(&out.stderr).to_string();
     assert_one_clear_line(&err, &path, "estimator.relabel");
     assert!(err.contains("must be a number between 0 and 1 (got 1.5)"), "{err}");
+    // The measured-current forecast without a current meter to measure it.
+    let out = run("estimator.forecast_model=advect");
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_one_clear_line(&err, &path, "estimator.forecast_model");
+    assert!(err.contains("set [sensing] current_noise"), "{err}");
+    let out = run("sensing.current_noise=-0.1");
+    assert_one_clear_line(&String::from_utf8_lossy(&out.stderr), &path, "sensing.current_noise");
     let out = run("estimator.polyy=1");
     assert_one_clear_line(&String::from_utf8_lossy(&out.stderr), &path, "unknown field `polyy`");
     let err = String::from_utf8_lossy(&run("estimator.poly=0,1").stderr).to_string();

@@ -42,11 +42,38 @@ fn the_learned_motion_never_does_much_worse_than_persistence() {
     // Where the estimates jitter more than the boundary moves in a horizon, there is
     // nothing to learn, and the rolling-origin check falls back to persistence.
     for name in ["advected-dye", "paper-analytic-boats", "fault-dropout"] {
-        let out = runner::run(&common::scenario(name), &RunOptions::default()).unwrap().summary;
+        let mut s = common::scenario(name);
+        // advected-dye is shipped with the measured current ("advect").
+        s.estimator.forecast_model = ForecastModel::Dynamics;
+        let out = runner::run(&s, &RunOptions::default()).unwrap().summary;
         let (f, p) = (mean(&out.forecast_delta), mean(&out.persistence_delta));
         // Measured: 1.00, 1.00 and 0.49 of persistence.
         assert!(f < 1.02 * p, "{name}: forecast {f}, persistence {p}");
     }
+}
+
+#[test]
+fn the_measured_current_carries_the_advected_patch_forecast() {
+    // The patch is carried by the water; the boats' current meters sample it, and
+    // the estimate carried through the fitted flow forecasts where persistence and
+    // the learned motion cannot (the estimates jitter as much as the patch moves).
+    let mut s = common::scenario("advected-dye");
+    assert_eq!(s.estimator.forecast_model, ForecastModel::Advect, "shipped with the measured current");
+    let advect = runner::run(&s, &RunOptions::default()).unwrap().summary;
+    s.estimator.forecast_model = ForecastModel::Dynamics;
+    let learned = runner::run(&s, &RunOptions::default()).unwrap().summary;
+    // The meter has its own noise stream: the estimates, and so persistence, are the same.
+    assert_eq!(advect.delta, learned.delta);
+    assert_eq!(advect.persistence_delta, learned.persistence_delta);
+    let (f, p, l) =
+        (mean(&advect.forecast_delta), mean(&advect.persistence_delta), mean(&learned.forecast_delta));
+    // Measured: 5.39 % against persistence's 9.24 % (0.583; 0.607 over seeds 0–5),
+    // and the learned motion's 9.24 % (it falls back to persistence).
+    assert!(f <= 0.6 * p, "forecast {f}, persistence {p}");
+    assert!(f < 0.7 * l, "forecast {f}, the learned motion {l}");
+    // Its band, widened by the readings' scatter over the horizon: measured 98.1 %.
+    let coverage = mean(&advect.forecast_band_coverage);
+    assert!((0.85..=1.0).contains(&coverage), "forecast band coverage {coverage}");
 }
 
 #[test]

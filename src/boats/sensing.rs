@@ -2,8 +2,11 @@
 //!
 //! The position fix is truth + a slowly drifting bias (first-order Gauss–Markov
 //! with stationary deviation `gps_bias` and correlation time `gps_bias_tau`) +
-//! white noise. During a scheduled outage there is no fix. Controllers and the
-//! estimator see only these readings; ground truth stays with the metrics.
+//! white noise. During a scheduled outage there is no fix. With `current_noise`
+//! set, a current meter reads the water's velocity at the hull, plus white noise
+//! (from its own random stream, so that adding a meter leaves every other reading
+//! as it was). Controllers and the estimator see only these readings; ground
+//! truth stays with the metrics.
 
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -14,6 +17,9 @@ use crate::field::BoundaryField;
 use crate::geometry::DVec2;
 use crate::scenario::SensingConfig;
 
+/// Mixed into a boat's seed for its current meter's noise.
+const METER_SEED: u64 = 0x6375_7272_656e_7400;
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reading {
     pub t: f64,
@@ -22,11 +28,15 @@ pub struct Reading {
     /// Position fix; `None` during a GPS outage.
     pub fix: Option<DVec2>,
     pub heading: f64,
+    /// The current meter's reading, m/s; `None` without a meter.
+    pub current: Option<DVec2>,
 }
 
 pub struct Sensor {
     cfg: SensingConfig,
     rng: StdRng,
+    /// The current meter's noise.
+    meter_rng: StdRng,
     bias: DVec2,
     last_t: Option<f64>,
     /// Outage windows `[from, to)`.
@@ -37,8 +47,9 @@ impl Sensor {
     /// One sensor per boat; `seed` should differ per boat and derive from the scenario seed.
     pub fn new(cfg: SensingConfig, seed: u64, outages: Vec<(f64, f64)>) -> Self {
         let mut rng = StdRng::seed_from_u64(seed);
+        let meter_rng = StdRng::seed_from_u64(seed ^ METER_SEED);
         let bias = DVec2::new(gauss(&mut rng), gauss(&mut rng)) * cfg.gps_bias;
-        Self { cfg, rng, bias, last_t: None, outages }
+        Self { cfg, rng, meter_rng, bias, last_t: None, outages }
     }
 
     /// The receiver's current bias: ground truth, for diagnostics only.
@@ -71,11 +82,15 @@ impl Sensor {
         let heading_noise =
             if self.cfg.heading_noise > 0.0 { gauss(&mut self.rng) * self.cfg.heading_noise } else { 0.0 };
         let fix = (!self.in_outage(t)).then(|| truth.position + self.bias + noise);
+        let current = self.cfg.current_noise.map(|sd| {
+            field.current(truth.position, t) + DVec2::new(gauss(&mut self.meter_rng), gauss(&mut self.meter_rng)) * sd
+        });
         Reading {
             t,
             inside: field.inside(self.sensor_point(truth), t),
             fix,
             heading: crate::geometry::wrap_angle(truth.heading + heading_noise),
+            current,
         }
     }
 }

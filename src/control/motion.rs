@@ -112,7 +112,7 @@ mod tests {
     const DT: f64 = 0.05;
 
     fn reading(t: f64, p: DVec2, heading: f64) -> Reading {
-        Reading { t, inside: false, fix: Some(p), heading }
+        Reading { t, inside: false, fix: Some(p), heading, current: None }
     }
 
     #[test]
@@ -167,7 +167,7 @@ mod tests {
         assert!((m.surge - 2.0).abs() < 1e-6, "{}", m.surge);
         for k in 400..500 {
             let t = k as f64 * DT;
-            m.update(&Reading { t, inside: false, fix: None, heading: 0.0 });
+            m.update(&Reading { t, inside: false, fix: None, heading: 0.0, current: None });
         }
         assert!((m.surge - 2.0).abs() < 1e-6, "no fix, no change: {}", m.surge);
         // After 5 s without fixes the boat has slowed to 1 m/s; the filter follows.

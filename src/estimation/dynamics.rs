@@ -91,6 +91,8 @@ pub enum Method {
     Kalman,
     /// The fit's time polynomial at the horizon (the paper's; not chosen here).
     Polynomial,
+    /// The latest fit carried by the measured current (`estimation::flow`; not chosen here).
+    Advection,
 }
 
 /// One of the forecasts the rolling-origin check chooses between.

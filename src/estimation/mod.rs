@@ -10,6 +10,7 @@
 //! - `relabel`: the ring's labels pulled part of the way towards the estimate;
 //! - `dynamics`: forecasting by the learned motion of the curve's coefficients;
 //! - `kalman`: a Kalman filter of the coefficients, a forecast candidate of `dynamics`;
+//! - `flow`: the water current along the boundary, and the forecast it carries;
 //! - `baseline`: the polygon-through-the-last-lap comparison;
 //! - `samples_csv`: reading `t,s,x,y` samples for `boundary-fleet fit`;
 //! - `user_fit`: the fit that `boundary-fleet fit` and Python's `fit` make of them.
@@ -19,6 +20,7 @@ pub mod basis;
 pub mod batch;
 pub mod curve;
 pub mod dynamics;
+pub mod flow;
 pub mod fusion;
 pub mod gps_bias;
 pub mod information;

@@ -20,6 +20,9 @@ pub enum ForecastModel {
     /// As `motion`, with a constant-velocity Kalman filter of the coefficients
     /// (`estimation::kalman`) as a third candidate.
     Kalman,
+    /// The estimate carried one horizon by the water current the boats' meters
+    /// measured along it (`estimation::flow`; needs `[sensing] current_noise`).
+    Advect,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -53,6 +56,10 @@ pub struct EstimatorConfig {
     /// keeps the ring's labels as they come.
     #[serde(default)]
     pub relabel: f64,
+    /// Seconds of current-meter readings the `advect` forecast fits the current
+    /// along the boundary from.
+    #[serde(default = "default_flow_window")]
+    pub flow_window: f64,
     /// Points on each drawn/evaluated curve.
     #[serde(default = "default_points")]
     pub points: i64,
@@ -76,6 +83,9 @@ fn default_forecast() -> f64 {
 fn default_points() -> i64 {
     400
 }
+fn default_flow_window() -> f64 {
+    90.0
+}
 
 impl Default for EstimatorConfig {
     fn default() -> Self {
@@ -88,6 +98,7 @@ impl Default for EstimatorConfig {
             forecast_model: default_forecast_model(),
             relative_gps_bias: false,
             relabel: 0.0,
+            flow_window: default_flow_window(),
             points: default_points(),
         }
     }
@@ -107,6 +118,7 @@ impl EstimatorConfig {
         }
         check_range("forecast", self.forecast, 0.0, 1e6)?;
         check_range("relabel", self.relabel, 0.0, 1.0)?;
+        check_range("flow_window", self.flow_window, 1e-3, 1e6)?;
         check_count("points", self.points, 8, 100_000)?;
         Ok(())
     }

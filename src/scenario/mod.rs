@@ -133,6 +133,14 @@ impl Scenario {
             ));
         }
         self.estimator.validate().map_err(|e| e.within("estimator"))?;
+        if self.estimator.forecast_model == ForecastModel::Advect && self.sensing.current_noise.is_none() {
+            return Err(InputError::arg(
+                "estimator.forecast_model",
+                "\"advect\" carries the estimate by the current the boats measure, so it needs a \
+                 current meter: set [sensing] current_noise (m/s); without one the allowed models are \
+                 \"polynomial\", \"dynamics\", \"motion\" and \"kalman\"",
+            ));
+        }
         self.faults.validate(self.fleet.robots).map_err(|e| e.within("faults"))?;
         self.network
             .validate(self.fleet.robots, self.faults.message_loss)

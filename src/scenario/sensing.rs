@@ -37,6 +37,10 @@ pub struct SensingConfig {
     pub bow_offset: f64,
     #[serde(default)]
     pub boundary_velocity: Option<BoundaryVelocity>,
+    /// A current meter on every boat (an ADCP, or a log against the fix), with
+    /// white noise of this standard deviation per axis, m/s; omitted = no meter.
+    #[serde(default)]
+    pub current_noise: Option<f64>,
 }
 
 fn default_bias_tau() -> f64 {
@@ -53,6 +57,7 @@ impl Default for SensingConfig {
             heading_noise: 0.0,
             bow_offset: 0.0,
             boundary_velocity: None,
+            current_noise: None,
         }
     }
 }
@@ -69,6 +74,9 @@ impl SensingConfig {
         check_positive("gps_bias_tau", self.gps_bias_tau)?;
         check_range("heading_noise", self.heading_noise, 0.0, 3.2)?;
         check_range("bow_offset", self.bow_offset, 0.0, 100.0)?;
+        if let Some(noise) = self.current_noise {
+            check_range("current_noise", noise, 0.0, 10.0)?;
+        }
         Ok(())
     }
 }

@@ -19,6 +19,7 @@ use crate::comms::RingNetwork;
 use crate::estimation::baseline::last_lap_polygon;
 use crate::estimation::curve::fourier_curve;
 use crate::estimation::dynamics::{CoefficientDynamics, Method};
+use crate::estimation::flow::{FlowPair, FlowReading, FlowWindow, Frame};
 use crate::estimation::fusion::{FleetEstimator, FusedPair};
 use crate::estimation::gps_bias::RelativeBias;
 use crate::estimation::kalman::{CoefficientFilter, Motion};
@@ -163,6 +164,10 @@ pub struct EstimationStage {
     last_degree: Option<usize>,
     /// Whether the learned motion restarts when the fit's degree changes.
     restart_on_degree: bool,
+    /// Per robot, its current meter's recent readings (`forecast_model = "advect"`).
+    flow: Option<Vec<FlowWindow>>,
+    /// The span of those readings, s.
+    flow_window: f64,
 }
 
 impl EstimationStage {
@@ -180,7 +185,7 @@ impl EstimationStage {
         );
         let dynamics = match e.forecast_model {
             _ if horizon_ticks == 0 => None,
-            ForecastModel::Polynomial => None,
+            ForecastModel::Polynomial | ForecastModel::Advect => None,
             ForecastModel::Dynamics => Some(CoefficientDynamics::new(horizon_ticks)),
             ForecastModel::Motion => {
                 Some(CoefficientDynamics::new(horizon_ticks).fitted_over(MOTION_HISTORY_HORIZONS, 1))
@@ -217,6 +222,9 @@ impl EstimationStage {
             baseline: None,
             last_degree: None,
             restart_on_degree: matches!(e.forecast_model, ForecastModel::Motion | ForecastModel::Kalman),
+            flow: (e.forecast_model == ForecastModel::Advect)
+                .then(|| vec![FlowWindow::new(e.flow_window); s.robots()]),
+            flow_window: e.flow_window,
         }
     }
 
@@ -232,6 +240,14 @@ impl EstimationStage {
                 _ => sample,
             };
             self.estimator.add_sample(robot, sample);
+        }
+    }
+
+    /// A current-meter reading of `robot`'s at `t`, where its fix was `p`; kept
+    /// only for the `advect` forecast.
+    pub fn ingest_flow(&mut self, robot: usize, t: f64, p: DVec2, v: DVec2) {
+        if let Some(windows) = &mut self.flow {
+            windows[robot].push(FlowReading { t, p, v });
         }
     }
 
@@ -266,6 +282,32 @@ impl EstimationStage {
                 let base = last_lap_polygon(self.estimator.samples(ring));
                 self.baseline = (base.len() >= 3).then_some(base);
             }
+        }
+        if let (Some(windows), Some(e)) = (&mut self.flow, &mut self.current) {
+            // Each member's pair, in a frame all take from the fused estimate,
+            // summed as the ring sums (P, q).
+            let b = e.fit.coefficients_at(e.at);
+            let centre = DVec2::from(b[0]);
+            let scale = e.curve.iter().map(|p| p.distance(centre)).fold(0.0, f64::max).max(1e-6);
+            let frame = Frame { centre, scale, t_ref: t, t_scale: self.flow_window };
+            let mut sum = FlowPair::new();
+            for &i in ring.members() {
+                windows[i].prune(t);
+                sum.merge(&windows[i].pair(frame));
+            }
+            // Without readings, the estimate held.
+            let (coefficients, spread, method) = match sum.solve(frame) {
+                // The readings' scatter about v(p), carried over the horizon.
+                Some(flow) => {
+                    (flow.carry(e.fit.basis(), &b, self.horizon), flow.rms * self.horizon, Method::Advection)
+                }
+                None => (b, 0.0, Method::Persistence),
+            };
+            e.forecast_coefficients = coefficients;
+            e.forecast_spread = Some(spread);
+            e.forecast_method = method;
+            e.forecast = e.forecast(self.points);
+            e.forecast_band = e.widened(&e.band, spread);
         }
         if let Some(d) = &mut self.dynamics {
             // The early fits of lowered degree jump when the degree changes.

@@ -310,6 +310,11 @@ impl Simulation {
             // Fusion hops that arrived since the last sample step see the windows as they were.
             self.estimation.relay(t, false, &mut self.ring);
             self.estimation.ingest(labelled);
+            for i in (0..self.robots()).filter(|&i| self.active[i]) {
+                if let Some(&Reading { t, fix: Some(p), current: Some(v), .. }) = self.sensing.reading(i) {
+                    self.estimation.ingest_flow(i, t, p, v);
+                }
+            }
             let start = self.times.charge(Stage::Estimation, start);
             self.control.update_speeds(self.sampling.sampler(), &self.ring);
             self.times.charge(Stage::Control, start);
