@@ -80,7 +80,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             sum.merge(&w.pair(frame));
         }
         let fitted = match sum.solve(frame) {
-            Some(flow) => estimate.iter().map(|&x| flow.carried(x, h)).collect(),
+            Some(flow) => estimate.iter().map(|&x| flow.carried(x, t, h)).collect(),
             None => estimate.clone(),
         };
         pending.push_back(Some([estimate, exact, fitted]));

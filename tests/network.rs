@@ -172,6 +172,55 @@ fn each_robot_adds_the_pair_it_holds_when_the_sum_reaches_it() {
 }
 
 #[test]
+fn the_current_meters_pairs_travel_with_the_pass() {
+    use boundary_fleet::estimation::flow::{FlowPair, FlowReading, FlowWindow, Frame};
+    let link = LinkModel {
+        latency: 1.0,
+        bandwidth: f64::INFINITY,
+        loss: 0.0,
+        resend_timeout: 0.0,
+        max_resends: 0,
+        pass_timeout: None,
+        outages: Vec::new(),
+    };
+    let mut ring = RingNetwork::new(3, link, 1);
+    let mut est = FleetEstimator::new(3, 3, 1, 100, 1.0, 100.0);
+    // A drift plus a slow rotation about (2, 1): within the flow's polynomial.
+    let flow = |p: DVec2| DVec2::new(0.05, -0.02) + DVec2::new(-(p.y - 1.0), p.x - 2.0) * 0.01;
+    let mut meters = vec![FlowWindow::new(100.0); 3];
+    let feed = |est: &mut FleetEstimator, meters: &mut [FlowWindow], t: f64| {
+        for r in 0..3 {
+            for k in 0..12 {
+                let smp = sample(t, (r as f64 + k as f64 / 12.0) / 3.0 + t / 1000.0);
+                est.add_sample(r, smp);
+                meters[r].push(FlowReading { t, p: smp.p, v: flow(smp.p) });
+            }
+        }
+    };
+    feed(&mut est, &mut meters, 0.0);
+    let frame = Frame { centre: DVec2::ZERO, scale: 10.0, t_ref: 0.0, t_scale: 100.0 };
+    let mut pass =
+        FusionPass::start_with_flow(&mut est, Some((frame, &meters)), 0.0, 0, &mut ring, WireFormat::F64);
+    // Robot 2 is reached at 1 s and robot 1 at 2 s; home at 3 s, robot 0 swaps its pair.
+    for (t, fed) in [(1.0, 0.5), (2.0, 1.5), (3.0, 2.5)] {
+        feed(&mut est, &mut meters, fed);
+        pass.advance_with_flow(&est, &meters, t, true, &mut ring);
+    }
+    assert_eq!(pass.home_at(), Some(3.0));
+    let sum = pass.flow.as_ref().expect("the pass carries the meters' pair");
+    // Robot 2 added 24 readings, robot 1 36 and robot 0, home, all its 48.
+    assert_eq!(sum.pair.count(), 24 + 36 + 48);
+    let fitted = sum.pair.solve(sum.frame).expect("readings");
+    for p in [DVec2::new(5.0, 5.0), DVec2::new(-8.0, 2.0)] {
+        assert!((fitted.at(p) - flow(p)).length() < 1e-6, "{p}: {} vs {}", fitted.at(p), flow(p));
+    }
+    // Each of the three hops carried both pairs.
+    let bytes = Information::message_bytes(est.basis().dim(), WireFormat::F64)
+        + FlowPair::message_bytes(WireFormat::F64);
+    assert_eq!(ring.traffic().bytes, 3 * bytes as u64);
+}
+
+#[test]
 fn f32_on_the_wire_changes_the_fused_fit_by_little() {
     let mut ring64 = RingNetwork::new(3, LinkModel::ideal(0.0), 1);
     let mut ring32 = RingNetwork::new(3, LinkModel::ideal(0.0), 1);

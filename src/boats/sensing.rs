@@ -83,7 +83,8 @@ impl Sensor {
             if self.cfg.heading_noise > 0.0 { gauss(&mut self.rng) * self.cfg.heading_noise } else { 0.0 };
         let fix = (!self.in_outage(t)).then(|| truth.position + self.bias + noise);
         let current = self.cfg.current_noise.map(|sd| {
-            field.current(truth.position, t) + DVec2::new(gauss(&mut self.meter_rng), gauss(&mut self.meter_rng)) * sd
+            field.current(truth.position, t)
+                + DVec2::new(gauss(&mut self.meter_rng), gauss(&mut self.meter_rng)) * sd
         });
         Reading {
             t,

@@ -12,8 +12,9 @@
 //! given place. The model is a polynomial of low degree in x and y, about the
 //! estimate's centre and scaled by its size, fitted by ridge least squares to the
 //! readings of the last `flow_window` seconds. Each robot sums its own readings
-//! into a fixed-size pair (Σ φ φᵀ, Σ φ vᵀ), and the fleet's fit is the solve of
-//! the pairs summed, as the curve's (P, q) are.
+//! into a fixed-size pair (Σ φ φᵀ, Σ φ vᵀ), which travels with the fusion pass
+//! (`pass`) and is summed as the curve's (P, q) are; the fleet's flow is the solve
+//! of the sum.
 //!
 //! The forecast's Fourier coefficients are B(t) + H·V, where V is the projection
 //! of the fitted current, evaluated along γ̂(t, ·), on the curve's Fourier terms.
@@ -24,6 +25,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::basis::Basis;
 use crate::geometry::DVec2;
+use crate::scenario::WireFormat;
 
 /// Degree of the current's polynomial in x and y: (d + 1)(d + 2) / 2 terms.
 pub const DEGREE: usize = 3;
@@ -45,7 +47,7 @@ pub struct FlowReading {
 }
 
 /// Where the polynomial is centred and how it is scaled; every robot must use the
-/// same frame for the pairs to add up, so it comes from the fused estimate.
+/// same frame for the pairs to add up, so the fusion pass carries its requester's.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Frame {
     pub centre: DVec2,
@@ -162,14 +164,37 @@ impl FlowPair {
         self.count += other.count;
     }
 
+    /// Take back a pair that was added.
+    pub fn withdraw(&mut self, other: &FlowPair) {
+        self.gram -= &other.gram;
+        self.moment -= &other.moment;
+        self.sum_sq -= other.sum_sq;
+        self.count = self.count.saturating_sub(other.count);
+    }
+
+    /// The pair as the next robot receives it: in f32, every number rounded to f32.
+    pub fn put_on_wire(&mut self, wire: WireFormat) {
+        if wire == WireFormat::F32 {
+            let round = |x: &mut f64| *x = *x as f32 as f64;
+            self.gram.iter_mut().for_each(round);
+            self.moment.iter_mut().for_each(round);
+            round(&mut self.sum_sq);
+        }
+    }
+
     pub fn count(&self) -> usize {
         self.count
     }
 
-    /// Bytes of one message in f64: Σ φ φᵀ's upper triangle, Σ φ vᵀ, Σ |v|², the count.
-    pub fn message_bytes() -> usize {
+    /// Bytes it adds to a message: Σ φ φᵀ's upper triangle, Σ φ vᵀ, Σ |v|² and the
+    /// count, and the frame (centre, scale, reference time and time scale).
+    pub fn message_bytes(wire: WireFormat) -> usize {
         let len = Frame::len();
-        8 * (len * (len + 1) / 2 + 2 * len + 2)
+        let size = match wire {
+            WireFormat::F64 => 8,
+            WireFormat::F32 => 4,
+        };
+        (len * (len + 1) / 2 + 2 * len + 2 + 5) * size
     }
 
     /// The ridge solve, in `frame`; `None` without readings.
@@ -208,12 +233,11 @@ pub struct FlowField {
 }
 
 impl FlowField {
-    /// Where `p` is carried in `horizon` seconds from the reference time: one
-    /// midpoint (second-order Runge–Kutta) step through the fitted flow, its time
-    /// terms carried on to the midpoint (the flow changes over a horizon: a field
-    /// frozen at t forecast the advected patch 0.4 % of δ worse).
-    pub fn carried(&self, p: DVec2, horizon: f64) -> DVec2 {
-        let t0 = self.frame.t_ref;
+    /// Where `p` at time `t0` is carried in `horizon` seconds: one midpoint
+    /// (second-order Runge–Kutta) step through the fitted flow, its time terms
+    /// carried on to the midpoint (the flow changes over a horizon: a field frozen
+    /// at t0 forecast the advected patch 0.4 % of δ worse).
+    pub fn carried(&self, p: DVec2, t0: f64, horizon: f64) -> DVec2 {
         let mid = p + self.at_time(p, t0) * (0.5 * horizon);
         p + self.at_time(mid, t0 + 0.5 * horizon) * horizon
     }
@@ -239,7 +263,7 @@ impl FlowField {
     /// `horizon` seconds through the fitted flow ([`FlowField::carried`]): B + D,
     /// where D is the displacement along the curve projected on the Fourier terms
     /// (exactly, on a uniform grid of s).
-    pub fn carry(&self, basis: &Basis, b: &[[f64; 2]], horizon: f64) -> Vec<[f64; 2]> {
+    pub fn carry(&self, basis: &Basis, b: &[[f64; 2]], t0: f64, horizon: f64) -> Vec<[f64; 2]> {
         let len = basis.fourier_len();
         // More points than twice the highest harmonic: the terms are orthogonal there.
         let k = 4 * (basis.fourier + 1);
@@ -248,7 +272,7 @@ impl FlowField {
         for j in 0..k {
             basis.fourier_terms(j as f64 / k as f64, &mut g);
             let point = g.iter().zip(b).fold(DVec2::ZERO, |acc, (g, b)| acc + DVec2::from(*b) * *g);
-            let moved = self.carried(point, horizon) - point;
+            let moved = self.carried(point, t0, horizon) - point;
             for (m, (c, g)) in d.iter_mut().zip(&g).enumerate() {
                 // ⟨1, 1⟩ = 1 and ⟨sin, sin⟩ = ⟨cos, cos⟩ = 1/2 over the grid.
                 let w = if m == 0 { 1.0 } else { 2.0 } / k as f64;
@@ -298,7 +322,11 @@ mod tests {
         for k in 0..40 {
             let p = DVec2::new(k as f64, (k * k % 17) as f64);
             let r = FlowReading { t: k as f64, p, v: DVec2::new(0.1 * p.y, -0.05 * p.x) };
-            if k % 2 == 0 { a.push(r) } else { b.push(r) }
+            if k % 2 == 0 {
+                a.push(r)
+            } else {
+                b.push(r)
+            }
             all.push(r);
         }
         let mut sum = a.pair(frame);
@@ -335,8 +363,12 @@ mod tests {
             w.push(FlowReading { t: 0.0, p, v: drift });
         }
         let fit = w.pair(frame).solve(frame).expect("readings");
-        let carried = fit.carry(&basis, &b, 30.0);
-        assert!((carried[0][0] - 16.0).abs() < 1e-3 && (carried[0][1] - 2.0).abs() < 1e-3, "{:?}", carried[0]);
+        let carried = fit.carry(&basis, &b, 0.0, 30.0);
+        assert!(
+            (carried[0][0] - 16.0).abs() < 1e-3 && (carried[0][1] - 2.0).abs() < 1e-3,
+            "{:?}",
+            carried[0]
+        );
         for (c, o) in carried.iter().zip(&b).skip(1) {
             assert!((c[0] - o[0]).abs() < 1e-3 && (c[1] - o[1]).abs() < 1e-3, "{c:?} vs {o:?}");
         }

@@ -19,7 +19,7 @@ use crate::comms::RingNetwork;
 use crate::estimation::baseline::last_lap_polygon;
 use crate::estimation::curve::fourier_curve;
 use crate::estimation::dynamics::{CoefficientDynamics, Method};
-use crate::estimation::flow::{FlowPair, FlowReading, FlowWindow, Frame};
+use crate::estimation::flow::{FlowReading, FlowWindow, Frame};
 use crate::estimation::fusion::{FleetEstimator, FusedPair};
 use crate::estimation::gps_bias::RelativeBias;
 use crate::estimation::kalman::{CoefficientFilter, Motion};
@@ -168,6 +168,8 @@ pub struct EstimationStage {
     flow: Option<Vec<FlowWindow>>,
     /// The span of those readings, s.
     flow_window: f64,
+    /// The last estimate's centre and size, which frame the next pass's flow.
+    flow_extent: Option<(DVec2, f64)>,
 }
 
 impl EstimationStage {
@@ -225,6 +227,7 @@ impl EstimationStage {
             flow: (e.forecast_model == ForecastModel::Advect)
                 .then(|| vec![FlowWindow::new(e.flow_window); s.robots()]),
             flow_window: e.flow_window,
+            flow_extent: None,
         }
     }
 
@@ -248,6 +251,7 @@ impl EstimationStage {
     pub fn ingest_flow(&mut self, robot: usize, t: f64, p: DVec2, v: DVec2) {
         if let Some(windows) = &mut self.flow {
             windows[robot].push(FlowReading { t, p, v });
+            windows[robot].prune(t);
         }
     }
 
@@ -283,24 +287,20 @@ impl EstimationStage {
                 self.baseline = (base.len() >= 3).then_some(base);
             }
         }
-        if let (Some(windows), Some(e)) = (&mut self.flow, &mut self.current) {
-            // Each member's pair, in a frame all take from the fused estimate,
-            // summed as the ring sums (P, q).
+        if let (Some(_), Some(e)) = (&self.flow, &mut self.current) {
             let b = e.fit.coefficients_at(e.at);
             let centre = DVec2::from(b[0]);
             let scale = e.curve.iter().map(|p| p.distance(centre)).fold(0.0, f64::max).max(1e-6);
-            let frame = Frame { centre, scale, t_ref: t, t_scale: self.flow_window };
-            let mut sum = FlowPair::new();
-            for &i in ring.members() {
-                windows[i].prune(t);
-                sum.merge(&windows[i].pair(frame));
-            }
-            // Without readings, the estimate held.
-            let (coefficients, spread, method) = match sum.solve(frame) {
+            self.flow_extent = Some((centre, scale));
+            // The flow the estimate's pass brought home; without one, the estimate held.
+            let fused = self.newest.as_ref().and_then(|a| a.pass.fusion.flow.as_ref());
+            let (coefficients, spread, method) = match fused.and_then(|f| f.pair.solve(f.frame)) {
                 // The readings' scatter about v(p), carried over the horizon.
-                Some(flow) => {
-                    (flow.carry(e.fit.basis(), &b, self.horizon), flow.rms * self.horizon, Method::Advection)
-                }
+                Some(flow) => (
+                    flow.carry(e.fit.basis(), &b, e.at, self.horizon),
+                    flow.rms * self.horizon,
+                    Method::Advection,
+                ),
                 None => (b, 0.0, Method::Persistence),
             };
             e.forecast_coefficients = coefficients;
@@ -355,7 +355,14 @@ impl EstimationStage {
             return;
         }
         self.last_pass = Some(t);
-        let pass = FusionPass::start(&mut self.estimator, t, requester, ring, self.wire);
+        // The current meters' pairs, in a frame from the last estimate.
+        let flow = match (&self.flow, self.flow_extent) {
+            (Some(windows), Some((centre, scale))) => {
+                Some((Frame { centre, scale, t_ref: t, t_scale: self.flow_window }, windows.as_slice()))
+            }
+            _ => None,
+        };
+        let pass = FusionPass::start_with_flow(&mut self.estimator, flow, t, requester, ring, self.wire);
         let gives_up_at = t + ring.model().pass_timeout(ring.len(), pass.message_bytes());
         self.in_flight.push(Pass { fusion: pass, full, perimeter, gives_up_at });
     }
@@ -363,8 +370,9 @@ impl EstimationStage {
     /// Move the passes on their way up to `t` (and those due at `t`, if `inclusive`),
     /// and keep the newest that has come home.
     pub fn relay(&mut self, t: f64, inclusive: bool, ring: &mut RingNetwork) {
+        let flow = self.flow.as_deref().unwrap_or(&[]);
         for p in &mut self.in_flight {
-            p.fusion.advance(&self.estimator, t, inclusive, ring);
+            p.fusion.advance_with_flow(&self.estimator, flow, t, inclusive, ring);
         }
         let mut k = 0;
         while k < self.in_flight.len() {
