@@ -5,6 +5,7 @@
 //!   boundary/true               the true boundary (closed line strip)
 //!   boundary/estimate           the fitted curve γ̂(t,·), with ±2σ band strips
 //!   boundary/forecast           the forecast for t + horizon, with its ±2σ band strips
+//!   boundary/carried            with the `advect` forecast: where the fitted flow carries the estimate
 //!   boundary/baseline_polygon   the last-lap polygon baseline
 //!   boats/<i>                   hull outline at its pose; arrows: heading, port and starboard thrust
 //!   boats/<i>/path              the boat's recent path
@@ -34,6 +35,7 @@ pub const TIMELINE: &str = "sim_time";
 pub const TRUE_BOUNDARY: &str = "world/boundary/true";
 pub const ESTIMATE: &str = "world/boundary/estimate";
 pub const FORECAST: &str = "world/boundary/forecast";
+pub const CARRIED: &str = "world/boundary/carried";
 pub const BASELINE: &str = "world/boundary/baseline_polygon";
 pub const SAMPLES: &str = "world/samples";
 pub const FLOW: &str = "world/flow";
@@ -88,8 +90,9 @@ impl BoatEntities {
     }
 }
 
-/// Every entity a run with `robots` boats logs (the flow only for the advected kind).
-pub fn expected(robots: usize, with_flow: bool) -> Vec<String> {
+/// Every entity a run with `robots` boats logs (the flow only for the advected kind,
+/// the carried estimate only with the `advect` forecast).
+pub fn expected(robots: usize, with_flow: bool, with_carried: bool) -> Vec<String> {
     let mut v: Vec<String> = [
         TRUE_BOUNDARY,
         ESTIMATE,
@@ -113,6 +116,9 @@ pub fn expected(robots: usize, with_flow: bool) -> Vec<String> {
     }
     if with_flow {
         v.push(FLOW.to_string());
+    }
+    if with_carried {
+        v.push(CARRIED.to_string());
     }
     v
 }

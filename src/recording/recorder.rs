@@ -317,6 +317,18 @@ impl Recorder {
         self.boat_entities = entities;
     }
 
+    /// Arrows from points of the estimate to where the measured flow carries them
+    /// in one horizon (every `step`-th of the curves' points).
+    pub fn carried(&mut self, from: &[DVec2], to: &[DVec2], step: usize) {
+        let origins: Vec<DVec2> = from.iter().step_by(step.max(1)).copied().collect();
+        let vectors: Vec<DVec2> = from.iter().zip(to).step_by(step.max(1)).map(|(a, b)| *b - *a).collect();
+        let (colors, radii) = ([Color::from_rgb(150, 60, 200)], [Radius::new_ui_points(0.75)]);
+        self.draw(
+            ent::CARRIED,
+            Drawing::Arrows { vectors: xy(&vectors), origins: xy(&origins), colors: &colors, radii: &radii },
+        );
+    }
+
     pub fn flow(&mut self, arrows: &[(DVec2, DVec2)]) {
         let origins: Vec<DVec2> = arrows.iter().map(|a| a.0).collect();
         let vectors: Vec<DVec2> = arrows.iter().map(|a| a.1).collect();

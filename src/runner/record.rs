@@ -2,11 +2,15 @@
 //! baseline, boats, samples and metrics, and every event. What it looks like is
 //! `recording`'s business; this file only gathers the data from the views.
 
+use crate::estimation::dynamics::Method;
 use crate::geometry::{DVec2, perimeter};
 use crate::recording::entities as ent;
 use crate::recording::{BoatFrame, Recorder, Sinks};
 use crate::scenario::{BoundaryConfig, Scenario};
 use crate::simulation::{Event, Observer, RunError, RunOutput, Simulation};
+
+/// Every how many of the curve's points an arrow of the carried estimate is drawn.
+const CARRIED_STEP: usize = 10;
 
 pub struct RecordingObserver {
     recorder: Option<Recorder>,
@@ -41,6 +45,9 @@ impl RecordingObserver {
         if let Some(e) = sim.last_estimate() {
             rec.estimate(&e.band);
             rec.forecast(&e.forecast, &e.forecast_band);
+            if e.forecast_method == Method::Advection {
+                rec.carried(&e.curve, &e.forecast, CARRIED_STEP);
+            }
         }
         if let Some(b) = sim.baseline() {
             rec.baseline(b);
