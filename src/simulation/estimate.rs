@@ -14,6 +14,10 @@
 //! and may not. The estimate at a tick is then the fit of the newest pass that has
 //! arrived, evaluated at the tick's time, and it carries its age: the time since
 //! that pass set off. `[network] fusion_period` starts passes less often than ticks.
+//!
+//! With `forecast_model = "advect"` the boats' current-meter readings ride the same
+//! passes (`estimation::flow`), and the forecast is the estimate carried through
+//! the flow they were fitted to.
 
 use crate::comms::RingNetwork;
 use crate::estimation::baseline::last_lap_polygon;
