@@ -71,8 +71,13 @@ pub struct ArcLengths<'a> {
     poly: &'a [DVec2],
     /// Per edge, the arc length at its start and its length.
     edges: Vec<(f64, f64)>,
+    /// Per run of [`EDGE_RUN`] edges, the bounding box (min, max) of their ends.
+    boxes: Vec<(DVec2, DVec2)>,
     perimeter: f64,
 }
+
+/// Edges per bounding box in [`ArcLengths`].
+const EDGE_RUN: usize = 16;
 
 impl<'a> ArcLengths<'a> {
     pub fn new(poly: &'a [DVec2]) -> Self {
@@ -84,23 +89,53 @@ impl<'a> ArcLengths<'a> {
             edges.push((along, len));
             along += len;
         }
-        Self { poly, edges, perimeter: along }
+        let boxes = (0..n)
+            .step_by(EDGE_RUN)
+            .map(|start| {
+                let ends = (start..=(start + EDGE_RUN).min(n)).map(|i| poly[i % n]);
+                ends.fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)))
+            })
+            .collect();
+        Self { poly, edges, boxes, perimeter: along }
     }
 
-    /// [`arc_fraction`] of `p`.
+    /// [`arc_fraction`] of `p`: the nearest edge, the first one of equals as a scan
+    /// would find it. Runs of edges whose box is farther than the nearest edge so
+    /// far are skipped, starting from the run of the nearest box.
     pub fn fraction(&self, p: DVec2) -> (f64, f64) {
+        if self.poly.is_empty() {
+            return (0.0, f64::INFINITY);
+        }
+        let box_d2 = |(lo, hi): (DVec2, DVec2)| (lo - p).max(p - hi).max(DVec2::ZERO).length_squared();
+        let nearest_box = (0..self.boxes.len())
+            .map(|b| (b, box_d2(self.boxes[b])))
+            .fold((0, f64::INFINITY), |best, c| if c.1 < best.1 { c } else { best })
+            .0;
+        let mut best = (usize::MAX, 0.0, f64::INFINITY);
+        let runs = std::iter::once(nearest_box).chain((0..self.boxes.len()).filter(|&b| b != nearest_box));
+        for run in runs {
+            // A hair of slack: a closest point computed an ulp outside its box.
+            if box_d2(self.boxes[run]) > best.2 * (1.0 + 1e-9) + 1e-18 {
+                continue;
+            }
+            self.scan(p, run * EDGE_RUN..((run + 1) * EDGE_RUN).min(self.poly.len()), &mut best);
+        }
+        let (i, u, d2) = best;
+        let along = self.edges.get(i).map_or(0.0, |&(along, len)| along + u * len);
+        (if self.perimeter > 0.0 { along / self.perimeter } else { 0.0 }, d2.sqrt())
+    }
+
+    /// The nearest of `edges` to `p` into `best` (edge, fraction along it, distance²)
+    /// if nearer, or as near and earlier.
+    fn scan(&self, p: DVec2, edges: std::ops::Range<usize>, best: &mut (usize, f64, f64)) {
         let (poly, n) = (self.poly, self.poly.len());
-        let (mut best, mut best_d2) = (0.0, f64::INFINITY);
-        for i in 0..n {
+        for i in edges {
             let (q, u) = closest_on_segment(p, poly[i], poly[(i + 1) % n]);
             let d2 = q.distance_squared(p);
-            if d2 < best_d2 {
-                let (along, len) = self.edges[i];
-                best = along + u * len;
-                best_d2 = d2;
+            if d2 < best.2 || (d2 == best.2 && i < best.0) {
+                *best = (i, u, d2);
             }
         }
-        (if self.perimeter > 0.0 { best / self.perimeter } else { 0.0 }, best_d2.sqrt())
     }
 }
 
@@ -325,6 +360,44 @@ mod tests {
         assert!((f - 0.125).abs() < 1e-12 && (d - 0.2).abs() < 1e-12);
         let (f, d) = arc_fraction(DVec2::new(0.3, 1.1), &sq);
         assert!((f - (2.7 / 4.0)).abs() < 1e-12 && (d - 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn arc_lengths_find_what_a_full_scan_finds() {
+        // A wobbly star of 300 vertices (several edges near many points), against
+        // the nearest edge of a plain scan: the same edge, to the bit.
+        let poly: Vec<DVec2> = (0..300)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 300.0;
+                DVec2::new(a.cos(), a.sin()) * (20.0 + 6.0 * (7.0 * a).sin())
+            })
+            .collect();
+        let arcs = ArcLengths::new(&poly);
+        let scan = |p: DVec2| {
+            let n = poly.len();
+            let (mut along, mut best) = (0.0, (0.0, f64::INFINITY));
+            for i in 0..n {
+                let (q, u) = closest_on_segment(p, poly[i], poly[(i + 1) % n]);
+                let len = poly[i].distance(poly[(i + 1) % n]);
+                let d2 = q.distance_squared(p);
+                if d2 < best.1 {
+                    best = (along + u * len, d2);
+                }
+                along += len;
+            }
+            (best.0 / along, best.1.sqrt())
+        };
+        let mut points: Vec<DVec2> = (0..2000)
+            .map(|k| {
+                let a = k as f64 * 2.399963;
+                DVec2::new(a.cos(), a.sin()) * (30.0 * ((k as f64 * 0.618034) % 1.0))
+            })
+            .collect();
+        points.extend(poly.iter().step_by(7).copied());
+        for p in points {
+            assert_eq!(arcs.fraction(p), scan(p), "{p}");
+        }
+        assert_eq!(ArcLengths::new(&[]).fraction(DVec2::ZERO), (0.0, f64::INFINITY));
     }
 
     #[test]
