@@ -189,11 +189,11 @@ fn the_current_meters_pairs_travel_with_the_pass() {
     let flow = |p: DVec2| DVec2::new(0.05, -0.02) + DVec2::new(-(p.y - 1.0), p.x - 2.0) * 0.01;
     let mut meters = vec![FlowWindow::new(100.0); 3];
     let feed = |est: &mut FleetEstimator, meters: &mut [FlowWindow], t: f64| {
-        for r in 0..3 {
+        for (r, meter) in meters.iter_mut().enumerate() {
             for k in 0..12 {
                 let smp = sample(t, (r as f64 + k as f64 / 12.0) / 3.0 + t / 1000.0);
                 est.add_sample(r, smp);
-                meters[r].push(FlowReading { t, p: smp.p, v: flow(smp.p) });
+                meter.push(FlowReading { t, p: smp.p, v: flow(smp.p) });
             }
         }
     };
