@@ -64,7 +64,6 @@ pub struct TickState {
 pub struct TickInput<'a> {
     pub t: f64,
     pub tick: usize,
-    pub truth: &'a [DVec2],
     /// Per boat, |distance| to the true boundary; `None` for boats out of the water.
     pub distances: &'a [Option<f64>],
     /// ε_i per ring member, once enclosed.
@@ -94,6 +93,31 @@ pub struct RunStats {
     pub sample_offset: RunningStats,
     pub label_error: RunningStats,
     pub estimate_age: RunningStats,
+}
+
+/// The truth of one tick, ready to score against, and the scores of the forecast due.
+pub struct TruthScores {
+    region: TrueRegion,
+    contour: Contour,
+    due: Option<DueScores>,
+}
+
+/// δ of the forecast and of persistence, and the forecast band's coverage.
+#[derive(Debug, Clone, Copy)]
+struct DueScores {
+    forecast: f64,
+    persistence: f64,
+    coverage: f64,
+}
+
+impl TruthScores {
+    fn score_due(&self, p: &Pending) -> DueScores {
+        let ((forecast, persistence), coverage) = rayon::join(
+            || rayon::join(|| self.region.delta(&p.forecast), || self.region.delta(&p.persistence)),
+            || band_coverage(&p.band, &self.contour),
+        );
+        DueScores { forecast, persistence, coverage }
+    }
 }
 
 /// A forecast waiting for its time, and the estimate it was made from.
@@ -126,8 +150,26 @@ impl MetricsStage {
         }
     }
 
-    /// Score the tick and keep its row.
-    pub fn measure(&mut self, input: TickInput, estimation: &EstimationStage) -> &MetricRow {
+    /// What can be scored before the tick's estimate is made: the truth, and the
+    /// forecast and persistence made a horizon ago against it. The simulation runs
+    /// this beside the estimation stage, which keeps the second core busy.
+    pub fn score_truth(&self, tick: usize, truth: &[DVec2]) -> TruthScores {
+        let (region, contour) = rayon::join(|| TrueRegion::new(truth), || Contour::new(truth.to_vec()));
+        let mut scores = TruthScores { region, contour, due: None };
+        if let Some(p) = self.pending.iter().find(|p| p.due == tick) {
+            scores.due = Some(scores.score_due(p));
+        }
+        scores
+    }
+
+    /// Score the tick and keep its row; `truth` from [`MetricsStage::score_truth`]
+    /// of the same tick.
+    pub fn measure(
+        &mut self,
+        input: TickInput,
+        estimation: &EstimationStage,
+        truth: TruthScores,
+    ) -> &MetricRow {
         let tracking: Vec<f64> = input.distances.iter().flatten().copied().collect();
         let mut row = MetricRow {
             t: input.t,
@@ -164,37 +206,24 @@ impl MetricsStage {
             });
         }
         let due = self.take_due_forecast(input.tick);
+        // The forecast made a horizon ago was scored with the truth (`score_truth`),
+        // unless it was made this tick (a horizon of no ticks).
+        let due_scores = match (&due, truth.due) {
+            (Some(_), Some(scores)) => Some(scores),
+            (Some(p), None) => Some(truth.score_due(p)),
+            (None, _) => None,
+        };
         // The polygons this tick scores, all against the same truth: δ is most of the
         // metrics' time, and the scores are independent, so they run in parallel. The
-        // results are read back below in this order (and the bands' likewise).
-        let scored: Vec<&[DVec2]> = [
-            estimate.map(|e| e.curve.as_slice()),
-            estimation.baseline(),
-            due.as_ref().map(|p| p.forecast.as_slice()),
-            due.as_ref().map(|p| p.persistence.as_slice()),
-        ]
-        .into_iter()
-        .flatten()
-        .collect();
-        let bands: Vec<&[(DVec2, f64)]> = [
-            estimate.filter(|e| e.full_model).map(|e| e.band.as_slice()),
-            due.as_ref().map(|p| p.band.as_slice()),
-        ]
-        .into_iter()
-        .flatten()
-        .collect();
-        let (mut deltas, mut coverages) = rayon::join(
-            || {
-                let truth = TrueRegion::new(input.truth);
-                scored.par_iter().map(|p| truth.delta(p)).collect::<Vec<_>>().into_iter()
-            },
-            || {
-                let contour = (!bands.is_empty()).then(|| Contour::new(input.truth.to_vec()));
-                let coverage =
-                    |b: &&[(DVec2, f64)]| band_coverage(b, contour.as_ref().expect("built for bands"));
-                bands.iter().map(coverage).collect::<Vec<_>>().into_iter()
-            },
+        // results are read back below in this order.
+        let scored: Vec<&[DVec2]> =
+            [estimate.map(|e| e.curve.as_slice()), estimation.baseline()].into_iter().flatten().collect();
+        let band = estimate.filter(|e| e.full_model).map(|e| e.band.as_slice());
+        let (deltas, coverage) = rayon::join(
+            || scored.par_iter().map(|p| truth.region.delta(p)).collect::<Vec<_>>(),
+            || band.map(|b| band_coverage(b, &truth.contour)),
         );
+        let mut deltas = deltas.into_iter();
         let mut next = || deltas.next().expect("one δ per scored polygon");
         if let Some(e) = estimate {
             self.first_estimate_at.get_or_insert(input.t);
@@ -206,7 +235,7 @@ impl MetricsStage {
                 self.full_model_at.get_or_insert(input.t);
                 row.delta = Some(d);
                 self.stats.delta.push(d);
-                let coverage = coverages.next().expect("one coverage per band");
+                let coverage = coverage.expect("a band for the full model");
                 row.band_coverage = Some(coverage);
                 self.stats.band_coverage.push(coverage);
             } else {
@@ -223,9 +252,7 @@ impl MetricsStage {
             self.stats.tracking_error.push(mean(row.tracking_error.iter().copied()));
             self.stats.distribution_error.push(mean(row.distribution_error.iter().map(|e| e.abs())));
         }
-        if due.is_some() {
-            let (f, h) = (next(), next());
-            let c = coverages.next().expect("one coverage per band");
+        if let Some(DueScores { forecast: f, persistence: h, coverage: c }) = due_scores {
             self.stats.forecast_delta.push(f);
             self.stats.persistence_delta.push(h);
             self.stats.forecast_band_coverage.push(c);

@@ -10,7 +10,9 @@
 //! Each stage is a type of its own (`faults`, `sensing`, `sampling`,
 //! `sample_truth`, `control`, `physics`, `estimate`, `measure`) that mutates only its own state and what is
 //! passed to it. Estimation and metrics run at the recording rate ("ticks"); see
-//! [`clock`]. Observers ([`Observer`]) watch events, ticks and steps; the
+//! [`clock`]. What the metrics can score before the tick's estimate exists (the
+//! truth, and the forecast made a horizon ago) they score on the other core while
+//! the estimate is made. Observers ([`Observer`]) watch events, ticks and steps; the
 //! Rerun recording, the per-tick history and the progress bar in `runner` are
 //! three of them, and `runner::run` is the short loop the command line uses.
 //!
@@ -377,12 +379,15 @@ impl Simulation {
         let windows_full = self.estimation.windows_full(&self.ring);
         let perimeter = enclosed.then(|| sampler.total_length());
         let start = self.times.charge(Stage::Metrics, start);
-        self.estimation.update(t, self.ticks, perimeter, &mut self.ring);
+        // The truth is scored on the other core while the estimate is made.
+        let (tick, metrics, estimation, ring) =
+            (self.ticks, &self.metrics, &mut self.estimation, &mut self.ring);
+        let (truth_scores, ()) =
+            rayon::join(|| metrics.score_truth(tick, &truth), || estimation.update(t, tick, perimeter, ring));
         let start = self.times.charge(Stage::Estimation, start);
         let input = TickInput {
             t,
             tick: self.ticks,
-            truth: &truth,
             distances: &distances,
             distribution: &distribution,
             enclosed,
@@ -393,7 +398,7 @@ impl Simulation {
             ring_bytes_per_s: self.ring.link_bytes_last_second(t),
         };
         let (first, full) = (self.metrics.first_estimate_at(), self.metrics.full_model_at());
-        self.metrics.measure(input, &self.estimation);
+        self.metrics.measure(input, &self.estimation, truth_scores);
         self.times.charge(Stage::Metrics, start);
         for (at, text) in self.field.take_warnings() {
             self.events.push(Event::warning(at, text));
