@@ -123,9 +123,9 @@ fn sample(t: f64, s: f64) -> Sample {
     Sample { t, s, p: DVec2::new(r * (TAU * s).cos(), r * (TAU * s).sin()) }
 }
 
-#[test]
-fn each_robot_adds_the_pair_it_holds_when_the_sum_reaches_it() {
-    let link = LinkModel {
+/// A lossless link on which every hop takes one second.
+fn one_second_link() -> LinkModel {
+    LinkModel {
         latency: 1.0,
         bandwidth: f64::INFINITY,
         loss: 0.0,
@@ -133,8 +133,12 @@ fn each_robot_adds_the_pair_it_holds_when_the_sum_reaches_it() {
         max_resends: 0,
         pass_timeout: None,
         outages: Vec::new(),
-    };
-    let mut ring = RingNetwork::new(3, link, 1);
+    }
+}
+
+#[test]
+fn each_robot_adds_the_pair_it_holds_when_the_sum_reaches_it() {
+    let mut ring = RingNetwork::new(3, one_second_link(), 1);
     let mut est = FleetEstimator::new(3, 3, 1, 100, 1.0, 100.0);
     let feed = |est: &mut FleetEstimator, t: f64| {
         for r in 0..3 {
@@ -174,16 +178,7 @@ fn each_robot_adds_the_pair_it_holds_when_the_sum_reaches_it() {
 #[test]
 fn the_current_meters_pairs_travel_with_the_pass() {
     use boundary_fleet::estimation::flow::{FlowPair, FlowReading, FlowWindow, Frame};
-    let link = LinkModel {
-        latency: 1.0,
-        bandwidth: f64::INFINITY,
-        loss: 0.0,
-        resend_timeout: 0.0,
-        max_resends: 0,
-        pass_timeout: None,
-        outages: Vec::new(),
-    };
-    let mut ring = RingNetwork::new(3, link, 1);
+    let mut ring = RingNetwork::new(3, one_second_link(), 1);
     let mut est = FleetEstimator::new(3, 3, 1, 100, 1.0, 100.0);
     // A drift plus a slow rotation about (2, 1): within the flow's polynomial.
     let flow = |p: DVec2| DVec2::new(0.05, -0.02) + DVec2::new(-(p.y - 1.0), p.x - 2.0) * 0.01;

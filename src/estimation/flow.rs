@@ -16,8 +16,9 @@
 //! (`pass`) and is summed as the curve's (P, q) are; the fleet's flow is the solve
 //! of the sum.
 //!
-//! The forecast's Fourier coefficients are B(t) + H·V, where V is the projection
-//! of the fitted current, evaluated along γ̂(t, ·), on the curve's Fourier terms.
+//! The forecast's Fourier coefficients are B(t) + D, where D is the displacement
+//! of the points of γ̂(t, ·) over the horizon through the fitted flow (one midpoint
+//! step), projected on the curve's Fourier terms.
 
 use std::collections::VecDeque;
 
