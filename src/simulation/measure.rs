@@ -3,6 +3,7 @@
 //! the boats' distance to the boundary; ε (eq. 20) and e(t) (eq. 21).
 
 use std::collections::VecDeque;
+use std::sync::OnceLock;
 
 use super::estimate::EstimationStage;
 use super::fleet::Fleet;
@@ -98,7 +99,9 @@ pub struct RunStats {
 /// The truth of one tick, ready to score against, and the scores of the forecast due.
 pub struct TruthScores {
     region: TrueRegion,
-    contour: Contour,
+    truth: Vec<DVec2>,
+    /// Built for the first band scored (the ticks before any full-model estimate have none).
+    contour: OnceLock<Contour>,
     due: Option<DueScores>,
 }
 
@@ -111,10 +114,14 @@ struct DueScores {
 }
 
 impl TruthScores {
+    fn contour(&self) -> &Contour {
+        self.contour.get_or_init(|| Contour::new(self.truth.clone()))
+    }
+
     fn score_due(&self, p: &Pending) -> DueScores {
         let ((forecast, persistence), coverage) = rayon::join(
             || rayon::join(|| self.region.delta(&p.forecast), || self.region.delta(&p.persistence)),
-            || band_coverage(&p.band, &self.contour),
+            || band_coverage(&p.band, self.contour()),
         );
         DueScores { forecast, persistence, coverage }
     }
@@ -154,8 +161,8 @@ impl MetricsStage {
     /// forecast and persistence made a horizon ago against it. The simulation runs
     /// this beside the estimation stage, which keeps the second core busy.
     pub fn score_truth(&self, tick: usize, truth: &[DVec2]) -> TruthScores {
-        let (region, contour) = rayon::join(|| TrueRegion::new(truth), || Contour::new(truth.to_vec()));
-        let mut scores = TruthScores { region, contour, due: None };
+        let region = TrueRegion::new(truth);
+        let mut scores = TruthScores { region, truth: truth.to_vec(), contour: OnceLock::new(), due: None };
         if let Some(p) = self.pending.iter().find(|p| p.due == tick) {
             scores.due = Some(scores.score_due(p));
         }
@@ -221,7 +228,7 @@ impl MetricsStage {
         let band = estimate.filter(|e| e.full_model).map(|e| e.band.as_slice());
         let (deltas, coverage) = rayon::join(
             || scored.par_iter().map(|p| truth.region.delta(p)).collect::<Vec<_>>(),
-            || band.map(|b| band_coverage(b, &truth.contour)),
+            || band.map(|b| band_coverage(b, truth.contour())),
         );
         let mut deltas = deltas.into_iter();
         let mut next = || deltas.next().expect("one δ per scored polygon");
