@@ -99,6 +99,11 @@ impl<'a> ArcLengths<'a> {
         Self { poly, edges, boxes, perimeter: along }
     }
 
+    /// The perimeter, as [`perimeter`] measures it.
+    pub fn perimeter(&self) -> f64 {
+        self.perimeter
+    }
+
     /// [`arc_fraction`] of `p`: the nearest edge, the first one of equals as a scan
     /// would find it. Runs of edges whose box is farther than the nearest edge so
     /// far are skipped, starting from the run of the nearest box.

@@ -201,8 +201,7 @@ impl CurveFit {
     /// The curve parameter near `s0`, within `max_shift` of it, whose point γ̂(t, s)
     /// is nearest `p`: Gauss–Newton on s, from `s0`.
     pub fn nearest_parameter(&self, t: f64, p: DVec2, s0: f64, max_shift: f64) -> f64 {
-        let mut g = vec![0.0; self.basis.fourier_len()];
-        let mut b = vec![[0.0; 2]; self.basis.fourier_len()];
+        let (mut g, mut b) = self.scratch();
         self.coefficients_into(t, &mut b);
         let mut s = s0;
         for _ in 0..NEAREST_ITERATIONS {

@@ -96,6 +96,11 @@ impl FlowWindow {
         Self { span, readings: VecDeque::new() }
     }
 
+    /// Seconds of readings it keeps.
+    pub fn span(&self) -> f64 {
+        self.span
+    }
+
     pub fn push(&mut self, reading: FlowReading) {
         self.readings.push_back(reading);
     }
@@ -219,7 +224,7 @@ impl FlowPair {
         let quad = (a.transpose() * &self.gram * &a).trace();
         let residual = (self.sum_sq - 2.0 * cross + quad).max(0.0);
         let rms = (residual / (2.0 * self.count as f64)).sqrt();
-        Some(FlowField { frame, a, rms, count: self.count })
+        Some(FlowField { frame, a, rms })
     }
 }
 
@@ -230,7 +235,6 @@ pub struct FlowField {
     a: DMatrix<f64>,
     /// The readings' RMS residual about the fit, per coordinate, m/s.
     pub rms: f64,
-    pub count: usize,
 }
 
 impl FlowField {

@@ -170,8 +170,6 @@ pub struct EstimationStage {
     restart_on_degree: bool,
     /// Per robot, its current meter's recent readings (`forecast_model = "advect"`).
     flow: Option<Vec<FlowWindow>>,
-    /// The span of those readings, s.
-    flow_window: f64,
     /// The last estimate's centre and size, which frame the next pass's flow.
     flow_extent: Option<(DVec2, f64)>,
 }
@@ -230,7 +228,6 @@ impl EstimationStage {
             restart_on_degree: matches!(e.forecast_model, ForecastModel::Motion | ForecastModel::Kalman),
             flow: (e.forecast_model == ForecastModel::Advect)
                 .then(|| vec![FlowWindow::new(e.flow_window); s.robots()]),
-            flow_window: e.flow_window,
             flow_extent: None,
         }
     }
@@ -362,7 +359,8 @@ impl EstimationStage {
         // The current meters' pairs, in a frame from the last estimate.
         let flow = match (&self.flow, self.flow_extent) {
             (Some(windows), Some((centre, scale))) => {
-                Some((Frame { centre, scale, t_ref: t, t_scale: self.flow_window }, windows.as_slice()))
+                let t_scale = windows[requester].span();
+                Some((Frame { centre, scale, t_ref: t, t_scale }, windows.as_slice()))
             }
             _ => None,
         };

@@ -7,7 +7,7 @@
 
 use crate::estimation::Sample;
 use crate::field::BoundaryField;
-use crate::geometry::{ArcLengths, perimeter, wrap_unit};
+use crate::geometry::{ArcLengths, wrap_unit};
 use crate::scenario::LabelSource;
 
 /// Weight of each sample in the running origin offset between the labels and the truth.
@@ -45,8 +45,8 @@ impl SampleTruthStage {
             return;
         }
         let truth = field.polygon(t);
-        let length = perimeter(&truth);
         let arcs = ArcLengths::new(&truth);
+        let length = arcs.perimeter();
         let (mut offset, mut label_sq, mut n) = (0.0, 0.0, 0usize);
         for (_, s) in labelled.iter_mut() {
             let (true_s, distance) = arcs.fraction(s.p);
