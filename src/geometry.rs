@@ -104,6 +104,20 @@ impl<'a> ArcLengths<'a> {
         self.perimeter
     }
 
+    /// The arc-length fraction at `u` of the way through the vertices (vertex j at
+    /// u = j / n, linear along each edge; u wraps): for a closed curve sampled at
+    /// equal steps of its parameter, the map from that parameter to arc length.
+    pub fn fraction_at(&self, u: f64) -> f64 {
+        let n = self.edges.len();
+        if n == 0 || self.perimeter <= 0.0 {
+            return 0.0;
+        }
+        let x = u.rem_euclid(1.0) * n as f64;
+        let i = (x.floor() as usize).min(n - 1);
+        let (along, len) = self.edges[i];
+        (along + (x - i as f64) * len) / self.perimeter
+    }
+
     /// [`arc_fraction`] of `p`: the nearest edge, the first one of equals as a scan
     /// would find it. Runs of edges whose box is farther than the nearest edge so
     /// far are skipped, starting from the run of the nearest box.
@@ -403,6 +417,22 @@ mod tests {
             assert_eq!(arcs.fraction(p), scan(p), "{p}");
         }
         assert_eq!(ArcLengths::new(&[]).fraction(DVec2::ZERO), (0.0, f64::INFINITY));
+    }
+
+    #[test]
+    fn fraction_at_maps_vertex_position_to_arc_length() {
+        // A 4 x 1 rectangle from (0, 0), counter-clockwise: edges of 4, 1, 4, 1.
+        let rect = [DVec2::new(0.0, 0.0), DVec2::new(4.0, 0.0), DVec2::new(4.0, 1.0), DVec2::new(0.0, 1.0)];
+        let arcs = ArcLengths::new(&rect);
+        for (u, want) in
+            [(0.0, 0.0), (0.125, 0.2), (0.25, 0.4), (0.375, 0.45), (0.5, 0.5), (0.875, 0.95), (1.25, 0.4)]
+        {
+            assert!((arcs.fraction_at(u) - want).abs() < 1e-12, "u = {u}: {}", arcs.fraction_at(u));
+        }
+        // It agrees with the nearest-point fraction of the same point.
+        let p = DVec2::new(4.0, 0.5);
+        assert!((arcs.fraction(p).0 - arcs.fraction_at(0.375)).abs() < 1e-12);
+        assert_eq!(ArcLengths::new(&[]).fraction_at(0.3), 0.0);
     }
 
     #[test]

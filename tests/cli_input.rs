@@ -194,6 +194,29 @@ fn run_set_changes_a_key_and_checks_it_as_the_file_would() {
     let err = String::from_utf8_lossy(&out.stderr).to_string();
     assert_one_clear_line(&err, &path, "estimator.forecast_model");
     assert!(err.contains("set [sensing] current_noise"), "{err}");
+    // Arc-length labels with nothing relabelled, and without the scatter that gates them.
+    let out = run("estimator.relabel_to=arc-length");
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_one_clear_line(&err, &path, "estimator.relabel_to");
+    assert!(err.contains("needs relabel in (0, 1]"), "{err}");
+    let runs = |sets: &[&str]| {
+        let mut cmd = bin();
+        cmd.arg("run").arg(&path).arg("--quiet");
+        for set in sets {
+            cmd.args(["--set", set]);
+        }
+        String::from_utf8_lossy(&cmd.output().unwrap().stderr).to_string()
+    };
+    let err = runs(&["estimator.relabel=0.5", "estimator.relabel_to=arc-length"]);
+    assert_one_clear_line(&err, &path, "estimator.arc_length_max_scatter");
+    let err = runs(&[
+        "estimator.relabel=0.5",
+        "estimator.relabel_to=arc-length",
+        "estimator.arc_length_max_scatter=0",
+    ]);
+    assert_one_clear_line(&err, &path, "estimator.arc_length_max_scatter");
+    let out = run("estimator.relabel_to=arclength");
+    assert_one_clear_line(&String::from_utf8_lossy(&out.stderr), &path, "estimator.relabel_to");
     let out = run("sensing.current_noise=-0.1");
     assert_one_clear_line(&String::from_utf8_lossy(&out.stderr), &path, "sensing.current_noise");
     let out = run("estimator.polyy=1");
@@ -250,6 +273,31 @@ fn too_many_robots_for_the_sampling_rate_is_rejected() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("paper-analytic.toml: fleet.speed: robots move 10.00 m between samples"), "{err}");
+}
+
+#[test]
+fn duration_on_the_command_line_bounds_the_set_keys() {
+    // recording.start must lie within the run: the run's duration, not the file's.
+    let dir = common::tempdir("duration-bounds");
+    let text = std::fs::read_to_string(common::repo().join("scenarios/advected-dye.toml")).unwrap();
+    let path = dir.join("short.toml");
+    assert!(text.contains("duration = 480.0"));
+    std::fs::write(&path, text.replace("duration = 480.0", "duration = 10.0")).unwrap();
+    let run = |duration: &str| {
+        bin()
+            .arg("run")
+            .arg(&path)
+            .args(["--duration", duration, "--set", "recording.start=15", "--quiet", "--rrd"])
+            .arg(dir.join("s.rrd"))
+            .output()
+            .unwrap()
+    };
+    let out = run("20");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // Past the run's end it is still refused, naming the key.
+    let out = run("12");
+    assert!(!out.status.success());
+    assert_one_clear_line(&String::from_utf8_lossy(&out.stderr), &path, "recording.start");
 }
 
 #[test]

@@ -6,7 +6,7 @@ mod common;
 use boundary_fleet::field::{AnalyticPaperField, BoundaryField};
 use boundary_fleet::geometry::{DVec2, nearest_edge};
 use boundary_fleet::runner::{self, RunOptions};
-use boundary_fleet::scenario::{BoundaryVelocity, LabelSource, Mode, SamplingMode, Scenario};
+use boundary_fleet::scenario::{BoundaryVelocity, LabelSource, Mode, RelabelTarget, SamplingMode, Scenario};
 use boundary_fleet::simulation::Simulation;
 
 fn mean(s: &boundary_fleet::metrics::stats::StatsSummary) -> f64 {
@@ -99,20 +99,34 @@ fn shipped_physics_scenarios_keep_their_accuracy() {
 
 #[test]
 fn relabelling_cuts_the_advected_patchs_error() {
-    // The shipped advected-dye pulls the ring's labels halfway to the estimate's
-    // nearest point; the same run with the ring's labels as they come is the reference.
+    // The shipped advected-dye pulls the ring's labels halfway to the arc-length
+    // position of the estimate's nearest point; the same run pulled to the
+    // estimate's parameter, and with the ring's labels as they come, are the references.
     let shipped = common::scenario("advected-dye");
     assert_eq!(shipped.estimator.relabel, 0.5);
+    assert_eq!(shipped.estimator.relabel_to, RelabelTarget::ArcLength);
+    let mut to_parameter = shipped.clone();
+    to_parameter.estimator.relabel_to = RelabelTarget::Parameter;
     let mut ring_labels = shipped.clone();
     ring_labels.estimator.relabel = 0.0;
-    let on = runner::run(&shipped, &RunOptions::default()).unwrap().summary;
-    let off = runner::run(&ring_labels, &RunOptions::default()).unwrap().summary;
-    // Measured: δ mean 4.79 % against 5.51 %, max 6.78 % against 10.8 %.
-    assert!(mean(&on.delta) < 0.9 * mean(&off.delta), "{:?} vs {:?}", on.delta, off.delta);
+    ring_labels.estimator.relabel_to = RelabelTarget::Parameter;
+    let run = |s: &Scenario| runner::run(s, &RunOptions::default()).unwrap().summary;
+    let (on, parameter, off) = (run(&shipped), run(&to_parameter), run(&ring_labels));
+    // Measured: δ mean 4.33 % (arc length), 4.79 % (parameter), 5.51 % (ring's
+    // labels); max 6.67, 6.78, 10.8 %.
+    assert!(mean(&parameter.delta) < 0.9 * mean(&off.delta), "{:?} vs {:?}", parameter.delta, off.delta);
+    assert!(
+        parameter.delta.max.unwrap() < 0.75 * off.delta.max.unwrap(),
+        "{:?} vs {:?}",
+        parameter.delta,
+        off.delta
+    );
+    assert!(mean(&on.delta) < 0.95 * mean(&parameter.delta), "{:?} vs {:?}", on.delta, parameter.delta);
     assert!(on.delta.max.unwrap() < 0.75 * off.delta.max.unwrap(), "{:?} vs {:?}", on.delta, off.delta);
-    assert!(mean(&on.delta) < 0.05, "{:?}", on.delta);
-    // Against the polygon through the same (relabelled) samples: 0.502 (goal 0.5).
-    assert!(mean(&on.delta) < 0.52 * mean(&on.baseline_delta), "{:?} vs {:?}", on.delta, on.baseline_delta);
+    assert!(mean(&on.delta) < 0.045, "{:?}", on.delta);
+    // The goal, against the polygon through the same (relabelled) samples:
+    // 0.454 (0.502 pulled to the parameter).
+    assert!(mean(&on.delta) < 0.5 * mean(&on.baseline_delta), "{:?} vs {:?}", on.delta, on.baseline_delta);
 }
 
 #[test]

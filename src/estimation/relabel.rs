@@ -11,9 +11,18 @@
 //! labels still anchor the parameterization and it cannot drift) damps the
 //! jitter. The search reaches [`REACH`] of a lap either side of the ring's label,
 //! so a sample cannot jump to a neighbouring fold.
+//!
+//! The estimate's parameter is the earlier passes' labels averaged, and those
+//! were arc length along the boundary as it was then; where the patch stretches,
+//! the parameter lags its arc length now. With an arc-length map of the estimate
+//! ([`ArcLengths`] of its curve at equal parameter steps), the pull goes instead to
+//! the nearest point's arc-length position along the estimate now, which is what
+//! the ring's labels measure, without their jitter. Only a good estimate has an
+//! arc length worth that: the caller passes the map only then.
 
 use super::Sample;
 use super::curve::CurveFit;
+use crate::geometry::ArcLengths;
 
 /// Furthest the nearest point is looked for from the ring's label, in laps.
 pub const REACH: f64 = 0.05;
@@ -29,10 +38,17 @@ impl Relabel {
         Self { weight }
     }
 
-    /// `sample` with its s moved towards the parameter of `fit`'s nearest point.
-    pub fn apply(&self, fit: &CurveFit, sample: Sample) -> Sample {
+    /// `sample` with its s moved towards the parameter of `fit`'s nearest point or,
+    /// given `along` (the arc lengths of `fit`'s curve at equal parameter steps),
+    /// towards that point's arc-length position.
+    pub fn apply(&self, fit: &CurveFit, along: Option<&ArcLengths>, sample: Sample) -> Sample {
         let nearest = fit.nearest_parameter(sample.t, sample.p, sample.s, REACH);
-        Sample { s: sample.s + self.weight * (nearest - sample.s), ..sample }
+        let target = match along {
+            // s is unwrapped: the lap is kept, the position within it mapped.
+            Some(arcs) => nearest.floor() + arcs.fraction_at(nearest - nearest.floor()),
+            None => nearest,
+        };
+        Sample { s: sample.s + self.weight * (target - sample.s), ..sample }
     }
 }
 
@@ -65,7 +81,7 @@ mod tests {
         let p = DVec2::new(10.0 * (TAU * s_true).cos(), 4.0 * (TAU * s_true).sin());
         let nearest = fit.nearest_parameter(50.0, p, 1.13, REACH);
         assert!((nearest - s_true).abs() < 1e-9, "{nearest}");
-        let moved = Relabel::new(0.5).apply(&fit, Sample { t: 50.0, s: 1.13, p });
+        let moved = Relabel::new(0.5).apply(&fit, None, Sample { t: 50.0, s: 1.13, p });
         assert!((moved.s - 1.115).abs() < 1e-9, "{}", moved.s);
         assert_eq!((moved.t, moved.p), (50.0, p));
     }
@@ -80,6 +96,31 @@ mod tests {
         let normal = DVec2::new(4.0 * c, 10.0 * sn).normalize();
         let nearest = fit.nearest_parameter(10.0, on + normal, 0.32, REACH);
         assert!((nearest - s_true).abs() < 1e-7, "{nearest}");
+    }
+
+    #[test]
+    fn with_an_arc_length_map_the_pull_goes_to_arc_length() {
+        // The ellipse's parameter is its angle, not its arc length: the arc-length
+        // position of the point at angle 2π·0.1 (a lap on) is integrated here.
+        let fit = ellipse_fit();
+        let point = |s: f64| DVec2::new(10.0 * (TAU * s).cos(), 4.0 * (TAU * s).sin());
+        let steps = 100_000;
+        let arc_to = |s: f64| {
+            (0..steps)
+                .map(|k| {
+                    point(s * (k + 1) as f64 / steps as f64).distance(point(s * k as f64 / steps as f64))
+                })
+                .sum::<f64>()
+        };
+        let want = 1.0 + arc_to(0.1) / arc_to(1.0);
+        let curve = fit.curve(50.0, 4000);
+        let arcs = ArcLengths::new(&curve);
+        let moved = Relabel::new(1.0).apply(&fit, Some(&arcs), Sample { t: 50.0, s: 1.12, p: point(0.1) });
+        assert!((moved.s - want).abs() < 1e-5, "{} vs {want}", moved.s);
+        // Near its tip (s = 0) the parameter moves slowest, so arc length lags it there.
+        assert!(1.1 - want > 0.02, "{want}");
+        let half = Relabel::new(0.5).apply(&fit, Some(&arcs), Sample { t: 50.0, s: 1.12, p: point(0.1) });
+        assert!((half.s - (1.12 + 0.5 * (want - 1.12))).abs() < 1e-5, "{}", half.s);
     }
 
     #[test]

@@ -92,7 +92,13 @@ pub fn load_scenario(
     robots: Option<i64>,
     duration: Option<f64>,
 ) -> InputResult<Scenario> {
-    apply_overrides(Scenario::load_with_sets(path, sets)?, seed, robots, duration)
+    // The file is checked with the new duration in it, so that keys bounded by the
+    // duration (recording.start) are held to the run's, not the file's.
+    let mut sets = sets.to_vec();
+    if let Some(d) = duration {
+        sets.push(("duration".to_owned(), toml::Value::Float(d)));
+    }
+    apply_overrides(Scenario::load_with_sets(path, &sets)?, seed, robots, duration)
 }
 
 /// One column of the history: a number per tick (`None` where the tick had none) or a flag.

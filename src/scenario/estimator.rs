@@ -25,6 +25,18 @@ pub enum ForecastModel {
     Advect,
 }
 
+/// Where `relabel` pulls each new sample's s (`estimation::relabel`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RelabelTarget {
+    /// The parameter of the estimate's nearest point.
+    Parameter,
+    /// The arc-length position of that point along the estimate, while the
+    /// estimate is of the full model and its samples' scatter about it is at most
+    /// `arc_length_max_scatter`; the parameter when it is not.
+    ArcLength,
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EstimatorConfig {
@@ -56,8 +68,15 @@ pub struct EstimatorConfig {
     /// keeps the ring's labels as they come.
     #[serde(default)]
     pub relabel: f64,
+    /// Where `relabel` pulls the labels; the estimate's parameter unless set.
+    #[serde(default = "default_relabel_to")]
+    pub relabel_to: RelabelTarget,
+    /// With `relabel_to = "arc-length"`, the largest scatter of the samples about
+    /// the estimate, m, at which its arc length is trusted (required there).
+    #[serde(default)]
+    pub arc_length_max_scatter: Option<f64>,
     /// Seconds of current-meter readings the `advect` forecast fits the current
-    /// along the boundary from.
+    /// from, in space and time.
     #[serde(default = "default_flow_window")]
     pub flow_window: f64,
     /// Points on each drawn/evaluated curve.
@@ -76,6 +95,9 @@ fn default_window() -> i64 {
 }
 fn default_forecast_model() -> ForecastModel {
     ForecastModel::Polynomial
+}
+fn default_relabel_to() -> RelabelTarget {
+    RelabelTarget::Parameter
 }
 fn default_forecast() -> f64 {
     30.0
@@ -98,6 +120,8 @@ impl Default for EstimatorConfig {
             forecast_model: default_forecast_model(),
             relative_gps_bias: false,
             relabel: 0.0,
+            relabel_to: default_relabel_to(),
+            arc_length_max_scatter: None,
             flow_window: default_flow_window(),
             points: default_points(),
         }
@@ -118,6 +142,26 @@ impl EstimatorConfig {
         }
         check_range("forecast", self.forecast, 0.0, 1e6)?;
         check_range("relabel", self.relabel, 0.0, 1.0)?;
+        match (self.relabel_to, self.arc_length_max_scatter) {
+            (RelabelTarget::ArcLength, _) if self.relabel == 0.0 => {
+                return Err(InputError::arg(
+                    "relabel_to",
+                    "\"arc-length\" says where the labels are pulled, so it needs relabel in (0, 1]; \
+                     with relabel = 0 leave relabel_to out (allowed: \"parameter\", \"arc-length\")",
+                ));
+            }
+            (RelabelTarget::ArcLength, None) => {
+                return Err(InputError::arg(
+                    "arc_length_max_scatter",
+                    "relabel_to = \"arc-length\" needs the largest scatter of the samples about the \
+                     estimate (m, > 0) at which the estimate's arc length is trusted, e.g. twice the \
+                     fixes' noise",
+                ));
+            }
+            (RelabelTarget::ArcLength, Some(m)) => check_range("arc_length_max_scatter", m, 1e-9, 1e3)?,
+            // Kept with "parameter", so that a sweep can switch relabel_to alone.
+            (RelabelTarget::Parameter, _) => {}
+        }
         check_range("flow_window", self.flow_window, 1e-3, 1e6)?;
         check_count("points", self.points, 8, 100_000)?;
         Ok(())

@@ -30,9 +30,9 @@ use crate::estimation::kalman::{CoefficientFilter, Motion};
 use crate::estimation::pass::FusionPass;
 use crate::estimation::relabel::Relabel;
 use crate::estimation::{CurveFit, Sample};
-use crate::geometry::DVec2;
+use crate::geometry::{ArcLengths, DVec2};
 use crate::metrics::delta;
-use crate::scenario::{ForecastModel, Scenario, WireFormat};
+use crate::scenario::{ForecastModel, RelabelTarget, Scenario, WireFormat};
 
 /// Points at which the band (and the forecast's) is evaluated, drawn and scored.
 pub const BAND_POINTS: usize = 160;
@@ -154,6 +154,9 @@ pub struct EstimationStage {
     bias: Option<RelativeBias>,
     /// The ring's labels pulled towards the estimate (`[estimator] relabel`).
     relabel: Option<Relabel>,
+    /// Pulled to the full model's arc length while its scatter is at most this, m
+    /// (`relabel_to = "arc-length"`); `None`: to its parameter.
+    arc_length_below: Option<f64>,
     points: usize,
     horizon: f64,
     /// Samples per lap of the boundary, per metre of it: 1 / (cruise speed × sample period).
@@ -217,6 +220,7 @@ impl EstimationStage {
             dynamics,
             bias,
             relabel,
+            arc_length_below: e.arc_length_max_scatter.filter(|_| e.relabel_to == RelabelTarget::ArcLength),
             points: e.points as usize,
             horizon: horizon_ticks as f64 * tick_period,
             samples_per_metre: 1.0 / (s.fleet.speed * s.sample_period),
@@ -233,14 +237,19 @@ impl EstimationStage {
     }
 
     pub fn ingest(&mut self, labelled: Vec<(usize, Sample)>) {
+        // The last tick's estimate, the newest the fleet has, and its arc lengths
+        // if the labels go there.
+        let estimate = self.current.as_ref().filter(|_| self.relabel.is_some());
+        let arcs = estimate
+            .filter(|e| e.full_model && self.arc_length_below.is_some_and(|most| e.scatter <= most))
+            .map(|e| ArcLengths::new(&e.curve));
         for (robot, sample) in labelled {
             let sample = match &mut self.bias {
                 Some(b) => b.correct(robot, sample),
                 None => sample,
             };
-            // Against the last tick's estimate, the newest the fleet has.
-            let sample = match (&self.relabel, &self.current) {
-                (Some(r), Some(e)) => r.apply(&e.fit, sample),
+            let sample = match (&self.relabel, estimate) {
+                (Some(r), Some(e)) => r.apply(&e.fit, arcs.as_ref(), sample),
                 _ => sample,
             };
             self.estimator.add_sample(robot, sample);
