@@ -67,11 +67,11 @@ fn the_measured_current_carries_the_advected_patch_forecast() {
     assert_eq!(advect.persistence_delta, learned.persistence_delta);
     let (f, p, l) =
         (mean(&advect.forecast_delta), mean(&advect.persistence_delta), mean(&learned.forecast_delta));
-    // Measured: 5.39 % against persistence's 9.24 % (0.583; 0.607 over seeds 0–5),
-    // and the learned motion's 9.24 % (it falls back to persistence).
+    // Measured: 5.17 % against persistence's 9.08 % (0.569; 0.596 over seeds 0–5),
+    // and the learned motion's 8.97 % (it mostly falls back to persistence).
     assert!(f <= 0.6 * p, "forecast {f}, persistence {p}");
     assert!(f < 0.7 * l, "forecast {f}, the learned motion {l}");
-    // Its band, widened by the readings' scatter over the horizon: measured 98.1 %.
+    // Its band, widened by the readings' scatter over the horizon: measured 98.4 %.
     let coverage = mean(&advect.forecast_band_coverage);
     assert!((0.85..=1.0).contains(&coverage), "forecast band coverage {coverage}");
 }

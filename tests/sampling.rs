@@ -112,8 +112,8 @@ fn relabelling_cuts_the_advected_patchs_error() {
     ring_labels.estimator.relabel_to = RelabelTarget::Parameter;
     let run = |s: &Scenario| runner::run(s, &RunOptions::default()).unwrap().summary;
     let (on, parameter, off) = (run(&shipped), run(&to_parameter), run(&ring_labels));
-    // Measured: δ mean 4.33 % (arc length), 4.79 % (parameter), 5.51 % (ring's
-    // labels); max 6.67, 6.78, 10.8 %.
+    // Measured: δ mean 4.28 % (arc length), 4.79 % (parameter), 5.51 % (ring's
+    // labels); max 6.61, 6.78, 10.8 %.
     assert!(mean(&parameter.delta) < 0.9 * mean(&off.delta), "{:?} vs {:?}", parameter.delta, off.delta);
     assert!(
         parameter.delta.max.unwrap() < 0.75 * off.delta.max.unwrap(),
@@ -125,7 +125,7 @@ fn relabelling_cuts_the_advected_patchs_error() {
     assert!(on.delta.max.unwrap() < 0.75 * off.delta.max.unwrap(), "{:?} vs {:?}", on.delta, off.delta);
     assert!(mean(&on.delta) < 0.045, "{:?}", on.delta);
     // The goal, against the polygon through the same (relabelled) samples:
-    // 0.454 (0.502 pulled to the parameter).
+    // 0.457 (0.502 pulled to the parameter).
     assert!(mean(&on.delta) < 0.5 * mean(&on.baseline_delta), "{:?} vs {:?}", on.delta, on.baseline_delta);
 }
 
