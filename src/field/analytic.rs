@@ -7,6 +7,7 @@
 //! world = offset + scale · γ(time_scale · t, s).
 
 use std::f64::consts::{PI, TAU};
+use std::sync::OnceLock;
 
 use super::BoundaryField;
 use crate::geometry::DVec2;
@@ -70,6 +71,19 @@ impl AnalyticPaperField {
     }
 }
 
+/// Per vertex of `polygon`: d(s), cos 2πs and sin 2πs.
+fn unit_circle() -> &'static [(f64, f64, f64)] {
+    static CIRCLE: OnceLock<Vec<(f64, f64, f64)>> = OnceLock::new();
+    CIRCLE.get_or_init(|| {
+        (0..POLYGON_POINTS)
+            .map(|k| {
+                let s = k as f64 / POLYGON_POINTS as f64;
+                (AnalyticPaperField::d(s), (TAU * s).cos(), (TAU * s).sin())
+            })
+            .collect()
+    })
+}
+
 impl BoundaryField for AnalyticPaperField {
     fn inside(&self, p: DVec2, t: f64) -> bool {
         let q = self.to_local(p);
@@ -78,7 +92,16 @@ impl BoundaryField for AnalyticPaperField {
     }
 
     fn polygon(&self, t: f64) -> Vec<DVec2> {
-        (0..POLYGON_POINTS).map(|k| self.gamma(t, k as f64 / POLYGON_POINTS as f64)).collect()
+        // γ at the vertices, with what does not depend on t computed once: the same
+        // operations as `gamma`, so the same numbers (several polygons a step).
+        let stretch = (0.03 * self.time_scale * t).sin();
+        unit_circle()
+            .iter()
+            .map(|&(d, cos, sin)| {
+                let a = 50.0 * (2.0 + d * stretch);
+                self.offset + self.scale * DVec2::new(a * cos, 50.0 * sin)
+            })
+            .collect()
     }
 
     fn normal_velocity(&self, p: DVec2, t: f64) -> DVec2 {
@@ -118,6 +141,23 @@ mod tests {
                 50.0 * (2.0 * PI * s).sin(),
             );
             assert!((f.gamma(t, s) - want).length() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn polygon_is_gamma_at_its_vertices_bit_for_bit() {
+        let f = AnalyticPaperField {
+            scale: 3.0,
+            offset: DVec2::new(-2.0, 5.0),
+            time_scale: 0.7,
+            current: DVec2::ZERO,
+        };
+        for t in [0.0, 13.7, 400.0] {
+            let poly = f.polygon(t);
+            assert_eq!(poly.len(), POLYGON_POINTS);
+            for (k, p) in poly.iter().enumerate() {
+                assert_eq!(*p, f.gamma(t, k as f64 / POLYGON_POINTS as f64), "vertex {k} at t = {t}");
+            }
         }
     }
 
