@@ -87,7 +87,8 @@ fn paper_analytic_summary_is_unchanged() {
 /// 16.7 %, was 12.0 / 23.6 %). The bias offsets use the curve's analytic normal
 /// (`CurveFit::normal_residuals`); with a finite difference, δ differed by 2e-8 relative.
 /// Re-pinned again for the boats' speed from a Kalman filter of their fixes
-/// (`control::motion`): enclosed at 45.9 s, δ 8.80 / 15.8 %.
+/// (`control::motion`): enclosed at 45.9 s, δ 8.80 / 15.8 %. And for the fit's
+/// forgetting factor, shipped at 0.99: δ 8.04 / 14.7 %.
 #[test]
 fn paper_analytic_boats_summary_is_unchanged() {
     let out = runner::run(&with_paper_model("paper-analytic-boats"), &RunOptions::default()).unwrap();
@@ -99,9 +100,9 @@ fn paper_analytic_boats_summary_is_unchanged() {
             samples: 2665,
             ring_messages: 12225,
             ring_bytes: 58833909,
-            delta: [0.08803475562972021, 0.1584604411877577, 0.05910782593316228],
-            forecast_delta: [0.21276574742156057, 0.37594380773424657, 0.19145914670986944],
-            baseline_delta: [0.12426199537938125, 0.2075394374791629, 0.11354353846645204],
+            delta: [0.08035323100840829, 0.14716149281091132, 0.07862617998932805],
+            forecast_delta: [0.1956950491038392, 0.340034931155491, 0.15247730029106035],
+            baseline_delta: [0.12442381382346278, 0.21244535457539562, 0.11336348537431729],
             tracking_error_m: [0.12564557054986647, 0.2934524793099009, 0.05410512986239908],
             distribution_error: [1.4200271565978713, 8.778918501946526, 0.868409839660868],
         },
