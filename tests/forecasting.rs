@@ -88,10 +88,10 @@ fn the_kalman_filter_forecasts_the_recorded_dye_best() {
     assert_eq!(kalman.persistence_delta, dynamics.persistence_delta);
     let (f, p, d) =
         (mean(&kalman.forecast_delta), mean(&kalman.persistence_delta), mean(&dynamics.forecast_delta));
-    // Measured: 8.19 % against persistence's 14.1 % and the motion alone's 11.9 %.
+    // Measured: 7.30 % against persistence's 14.3 % and the motion alone's 10.6 %.
     assert!(f < 0.6 * p, "forecast {f}, persistence {p}");
     assert!(f < 0.8 * d, "forecast {f}, the learned motion alone {d}");
-    // Its band, widened by the filter's recent errors, covers the truth: measured 98.2 %.
+    // Its band, widened by the filter's recent errors, covers the truth: measured 99.3 %.
     let coverage = mean(&kalman.forecast_band_coverage);
     assert!((0.85..=1.0).contains(&coverage), "forecast band coverage {coverage}");
 }

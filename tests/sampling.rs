@@ -101,7 +101,7 @@ fn shipped_physics_scenarios_keep_their_accuracy() {
 fn forgetting_old_samples_cuts_every_physics_scenarios_error() {
     // Each shipped physics scenario weighs its samples λ^age; the same run with the
     // plain sliding window (λ = 1) is the reference. Measured: paper-analytic-boats
-    // (λ = 0.99) 8.04 % against 8.80 %, advected-dye (0.995) 4.13 against 4.28 %,
+    // (λ = 0.99) 8.04 % against 8.80 %, advected-dye (0.995) 4.12 against 4.28 %,
     // recorded-dye (0.97) 1.88 against 2.87 %.
     for (name, lambda, share) in
         [("paper-analytic-boats", 0.99, 0.95), ("advected-dye", 0.995, 0.98), ("recorded-dye", 0.97, 0.7)]
@@ -176,7 +176,7 @@ fn with_every_source_switched_off_physics_boats_match_kinematic_robots() {
     kinematic.sampling.mode = SamplingMode::Clock;
     let p = runner::run(&physics, &RunOptions::default()).unwrap().summary;
     let k = runner::run(&kinematic, &RunOptions::default()).unwrap().summary;
-    // Measured: 4.23 % against the kinematic robots' 4.12 % (the shipped boats: 9.63 %).
+    // Measured: 3.02 % against the kinematic robots' 2.93 % (the shipped boats: 8.04 %).
     // What is left is the method's on this boundary: its 200-s window against its motion.
     assert!(mean(&p.delta) < 1.1 * mean(&k.delta), "physics {:?}, kinematic {:?}", p.delta, k.delta);
 }
