@@ -35,6 +35,13 @@ fn the_learned_motion_beats_persistence_and_the_polynomial_on_the_paper_boundary
         "the paper's extrapolation loses to persistence: {poly} vs {p}"
     );
     assert!(learned.forecast_skill.unwrap() > 0.2);
+    // What made the scored forecasts: the motion, but for the first ones (measured
+    // 93.4 %); the paper's model is its polynomial throughout.
+    let shares = &learned.forecast_methods;
+    assert!((shares.values().sum::<f64>() - 1.0).abs() < 1e-12, "{shares:?}");
+    assert!(shares["motion"] > 0.85 && shares["motion"] < 1.0, "{shares:?}");
+    assert_eq!(paper.forecast_methods.len(), 1, "{:?}", paper.forecast_methods);
+    assert_eq!(paper.forecast_methods["polynomial"], 1.0);
 }
 
 #[test]
@@ -47,8 +54,16 @@ fn the_learned_motion_never_does_much_worse_than_persistence() {
         s.estimator.forecast_model = ForecastModel::Dynamics;
         let out = runner::run(&s, &RunOptions::default()).unwrap().summary;
         let (f, p) = (mean(&out.forecast_delta), mean(&out.persistence_delta));
-        // Measured: 1.00, 1.00 and 0.49 of persistence.
+        // Measured: 0.98, 1.00 and 0.70 of persistence.
         assert!(f < 1.02 * p, "{name}: forecast {f}, persistence {p}");
+        // On paper-analytic-boats the check kept persistence throughout: the
+        // forecasts scored are the estimates held, so the two scores agree (to the
+        // rounding of the curve made again from its coefficients).
+        if name == "paper-analytic-boats" {
+            assert_eq!(out.forecast_methods.len(), 1, "{:?}", out.forecast_methods);
+            assert_eq!(out.forecast_methods["persistence"], 1.0);
+            assert!((f - p).abs() < 1e-6 * p, "{name}: forecast {f}, persistence {p}");
+        }
     }
 }
 
@@ -62,6 +77,8 @@ fn the_measured_current_carries_the_advected_patch_forecast() {
     let advect = runner::run(&s, &RunOptions::default()).unwrap().summary;
     s.estimator.forecast_model = ForecastModel::Dynamics;
     let learned = runner::run(&s, &RunOptions::default()).unwrap().summary;
+    assert_eq!(advect.forecast_methods.len(), 1, "{:?}", advect.forecast_methods);
+    assert_eq!(advect.forecast_methods["advection"], 1.0);
     // The meter has its own noise stream: the estimates, and so persistence, are the same.
     assert_eq!(advect.delta, learned.delta);
     assert_eq!(advect.persistence_delta, learned.persistence_delta);

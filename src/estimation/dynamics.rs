@@ -95,6 +95,22 @@ pub enum Method {
     Advection,
 }
 
+impl Method {
+    pub const ALL: [Method; 5] =
+        [Method::Persistence, Method::Motion, Method::Kalman, Method::Polynomial, Method::Advection];
+
+    /// Its name in the summary.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Persistence => "persistence",
+            Method::Motion => "motion",
+            Method::Kalman => "kalman",
+            Method::Polynomial => "polynomial",
+            Method::Advection => "advection",
+        }
+    }
+}
+
 /// One of the forecasts the rolling-origin check chooses between.
 enum Candidate {
     Persistence,

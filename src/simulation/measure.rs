@@ -2,12 +2,13 @@
 //! estimate, of the forecast once its time comes, and of the polygon baseline;
 //! the boats' distance to the boundary; ε (eq. 20) and e(t) (eq. 21).
 
-use std::collections::VecDeque;
+use std::collections::{BTreeMap, VecDeque};
 use std::sync::OnceLock;
 
 use super::estimate::EstimationStage;
 use super::fleet::Fleet;
 use super::sample_truth::SampleErrors;
+use crate::estimation::dynamics::Method;
 use crate::field::contour::Contour;
 use crate::geometry::{DVec2, nearest_edge, perimeter};
 use crate::metrics::{RunningStats, TrueRegion};
@@ -94,6 +95,21 @@ pub struct RunStats {
     pub sample_offset: RunningStats,
     pub label_error: RunningStats,
     pub estimate_age: RunningStats,
+    /// How many of the scored forecasts each method made, in [`Method::ALL`]'s order.
+    pub forecast_methods: [usize; Method::ALL.len()],
+}
+
+impl RunStats {
+    /// Share of the scored forecasts each method made, for the methods that made any.
+    pub fn forecast_method_shares(&self) -> BTreeMap<String, f64> {
+        let total: usize = self.forecast_methods.iter().sum();
+        Method::ALL
+            .iter()
+            .zip(self.forecast_methods)
+            .filter(|&(_, n)| n > 0)
+            .map(|(m, n)| (m.name().to_owned(), n as f64 / total as f64))
+            .collect()
+    }
 }
 
 /// The truth of one tick, ready to score against, and the scores of the forecast due.
@@ -130,6 +146,7 @@ impl TruthScores {
 /// A forecast waiting for its time, and the estimate it was made from.
 struct Pending {
     due: usize,
+    method: Method,
     forecast: Vec<DVec2>,
     band: Vec<(DVec2, f64)>,
     persistence: Vec<DVec2>,
@@ -207,6 +224,7 @@ impl MetricsStage {
         if let Some(e) = estimate.filter(|e| e.full_model) {
             self.pending.push_back(Pending {
                 due: input.tick + self.forecast_ticks,
+                method: e.forecast_method,
                 forecast: e.forecast.clone(),
                 band: e.forecast_band.clone(),
                 persistence: e.curve.clone(),
@@ -259,7 +277,9 @@ impl MetricsStage {
             self.stats.tracking_error.push(mean(row.tracking_error.iter().copied()));
             self.stats.distribution_error.push(mean(row.distribution_error.iter().map(|e| e.abs())));
         }
-        if let Some(DueScores { forecast: f, persistence: h, coverage: c }) = due_scores {
+        if let (Some(DueScores { forecast: f, persistence: h, coverage: c }), Some(p)) = (due_scores, &due) {
+            let k = Method::ALL.iter().position(|&m| m == p.method).expect("every method is in ALL");
+            self.stats.forecast_methods[k] += 1;
             self.stats.forecast_delta.push(f);
             self.stats.persistence_delta.push(h);
             self.stats.forecast_band_coverage.push(c);

@@ -718,6 +718,7 @@ impl Simulation {
             first_estimate_at_s: self.metrics.first_estimate_at(),
             full_model_at_s: self.metrics.full_model_at(),
             forecast_model: format!("{:?}", s.estimator.forecast_model).to_lowercase(),
+            forecast_methods: stats.forecast_method_shares(),
             tracking_error_m: stats.tracking_error.summary(),
             distribution_error: stats.distribution_error.summary(),
             forecast_horizon_s: self.estimation.horizon(),

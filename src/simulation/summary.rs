@@ -1,5 +1,7 @@
 //! The end-of-run summary: JSON for `--summary`, and the same figures on stdout.
 
+use std::collections::BTreeMap;
+
 use serde::Serialize;
 
 use crate::metrics::stats::StatsSummary;
@@ -56,6 +58,10 @@ pub struct Summary {
     pub full_model_at_s: Option<f64>,
     /// `[estimator] forecast_model`.
     pub forecast_model: String,
+    /// Share of the scored forecasts each method made ("persistence", "motion",
+    /// "kalman", "polynomial", "advection"): what the model's check chose, or what it
+    /// fell back to.
+    pub forecast_methods: BTreeMap<String, f64>,
     /// Per tick, the mean over active boats of |distance to the true boundary|, m.
     pub tracking_error_m: StatsSummary,
     /// Per tick, the mean over robots of |ε_i| (eq. 20), m.
@@ -140,6 +146,12 @@ impl Summary {
             self.forecast_horizon_s,
             self.forecast_model
         ));
+        if !self.forecast_methods.is_empty() {
+            let mut shares: Vec<(&String, &f64)> = self.forecast_methods.iter().collect();
+            shares.sort_by(|a, b| b.1.total_cmp(a.1).then(a.0.cmp(b.0)));
+            let by: Vec<String> = shares.iter().map(|(m, x)| format!("{m} {:.1}%", 100.0 * **x)).collect();
+            out.push_str(&format!("  forecast by      {}\n", by.join(", ")));
+        }
         out.push_str(&format!("  persistence      {}\n", f(&self.persistence_delta, 100.0, "%")));
         if let Some(skill) = self.forecast_skill {
             out.push_str(&format!("  forecast skill   {skill:.3}   (1 - forecast / persistence)\n"));
