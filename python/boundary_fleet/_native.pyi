@@ -49,10 +49,16 @@ class Simulation:
         robots: Optional[int] = None,
         seed: Optional[int] = None,
         duration: Optional[float] = None,
+        rrd: Optional[_Path] = None,
         set: Optional[_Set] = None,
-    ) -> None: ...
+    ) -> None:
+        """Recorded to ``rrd`` if given: complete once the run ends, or at :meth:`close`."""
     def step(self, seconds: float = 10.0) -> bool:
         """Advance ``seconds`` of simulated time (GIL released); False once finished."""
+    def close(self) -> None:
+        """End the recording now; the run can still be looked at and stepped, unrecorded."""
+    def __enter__(self) -> "Simulation": ...
+    def __exit__(self, *exc: Any) -> bool: ...
     @property
     def time(self) -> float:
         """Simulated time, s."""

@@ -207,6 +207,15 @@ struct Simulation {
     sim: Mutex<boundary_fleet::Simulation>,
 }
 
+impl Drop for Simulation {
+    /// A recording left open is finished, so that it is readable.
+    fn drop(&mut self) {
+        if let Ok(sim) = self.sim.get_mut() {
+            let _ = sim.close_observers_now();
+        }
+    }
+}
+
 impl Simulation {
     fn with<T>(&self, f: impl FnOnce(&mut boundary_fleet::Simulation) -> T) -> PyResult<T> {
         let mut sim = self.sim.lock().map_err(|_| PyRuntimeError::new_err("an earlier call panicked"))?;
@@ -216,19 +225,43 @@ impl Simulation {
 
 #[pymethods]
 impl Simulation {
-    /// Build the run `boundary-fleet run` would make with the same options (no recording).
+    /// Build the run `boundary-fleet run` would make with the same options, recorded to
+    /// `rrd` if given. The recording is complete once the run reaches its end, or at
+    /// `close()` (also on leaving a `with` block, or when the object is collected).
     #[new]
-    #[pyo3(signature = (scenario, robots=None, seed=None, duration=None, set=None))]
+    #[pyo3(signature = (scenario, robots=None, seed=None, duration=None, rrd=None, set=None))]
     fn new(
         scenario: PathBuf,
         robots: Option<i64>,
         seed: Option<&Bound<'_, PyAny>>,
         duration: Option<f64>,
+        rrd: Option<PathBuf>,
         set: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let scenario = load(scenario, robots, seed, duration, set)?;
-        let sim = boundary_fleet::Simulation::new(&scenario).map_err(value_error)?;
+        let mut sim = boundary_fleet::Simulation::new(&scenario).map_err(value_error)?;
+        if let Some(rrd) = rrd {
+            let sinks = Sinks { rrd: Some(rrd), connect: None, spawn: false };
+            let recording = runner::RecordingObserver::open(&sim, &sinks).map_err(value_error)?;
+            sim.add_observer(Box::new(recording));
+        }
         Ok(Self { sim: Mutex::new(sim) })
+    }
+
+    /// End the recording now (if there is one); the run can still be looked at and
+    /// stepped, unrecorded.
+    fn close(&self) -> PyResult<()> {
+        self.with(|s| s.close_observers_now())?.map_err(value_error)
+    }
+
+    fn __enter__(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+
+    #[pyo3(signature = (*_exc))]
+    fn __exit__(&self, _exc: &Bound<'_, PyTuple>) -> PyResult<bool> {
+        self.close()?;
+        Ok(false)
     }
 
     /// Advance `seconds` of simulated time (whole physics steps, at least one), with
@@ -239,7 +272,14 @@ impl Simulation {
         let sim = &self.sim;
         py.detach(|| {
             let mut sim = sim.lock().map_err(|_| PyRuntimeError::new_err("an earlier call panicked"))?;
-            sim.advance(seconds).map_err(value_error)?;
+            if let Err(e) = sim.advance(seconds) {
+                // The recording so far stays readable; the step's error is the one raised.
+                let _ = sim.close_observers_now();
+                return Err(value_error(e));
+            }
+            if sim.is_finished() {
+                sim.close_observers_now().map_err(value_error)?;
+            }
             Ok(!sim.is_finished())
         })
     }

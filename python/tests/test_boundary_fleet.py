@@ -9,6 +9,7 @@ import importlib.util
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -228,6 +229,57 @@ def test_a_long_run_releases_the_gil():
     assert ticks > 50
 
 
+def rerun_verifier():
+    """A Python with rerun-sdk==0.36.3: $RERUN_PYTHON (CI's), or this one if it has it."""
+    return os.environ.get("RERUN_PYTHON") or (sys.executable if importlib.util.find_spec("rerun") else None)
+
+
+def rows_by_entity(verifier, rrd):
+    """Rows per (entity, columns) of a recording's data (not its blueprint), from `rerun rrd print`."""
+    out = subprocess.run([verifier, "-m", "rerun", "rrd", "print", str(rrd)], check=True, capture_output=True, text=True)
+    rows = {}
+    for line in out.stdout.splitlines():
+        m = re.match(r"Chunk\(\S+\) with (\d+) rows .* - (/\S*) - data columns: (\[.*\])", line)
+        if m and m.group(2).split("/")[1] in ("world", "metrics", "events"):
+            key = (m.group(2), m.group(3))
+            rows[key] = rows.get(key, 0) + int(m.group(1))
+    return rows
+
+
+def test_a_stepped_simulation_records_what_run_records(tmp_path):
+    # Stepped to its end, the recording is complete without a close(), and holds
+    # what `run` would have written: the same bytes are not promised (Rerun stamps
+    # ids and times), but the same rows of the same entities.
+    stepped = tmp_path / "stepped.rrd"
+    sim = bf.Simulation(PAPER, duration=100.0, rrd=stepped)
+    while sim.step(10.0):
+        pass
+    assert stepped.stat().st_size > 0
+    whole = tmp_path / "whole.rrd"
+    bf.run(PAPER, duration=100.0, rrd=whole)
+    # Stopped early: the `with` block's end finishes the recording so far.
+    early = tmp_path / "early.rrd"
+    with bf.Simulation(PAPER, duration=400.0, rrd=early) as sim:
+        sim.step(30.0)
+    assert early.stat().st_size > 0
+    # Later steps are not recorded, and the views still work.
+    assert sim.step(10.0) and sim.time == 40.0
+    # Dropped without a close(), it is finished as it goes.
+    dropped = tmp_path / "dropped.rrd"
+    sim = bf.Simulation(PAPER, duration=400.0, rrd=dropped)
+    sim.step(20.0)
+    del sim
+    assert dropped.stat().st_size > 0
+    verifier = rerun_verifier()
+    if verifier is not None:
+        for rrd in (stepped, whole, early, dropped):
+            subprocess.run([verifier, "-m", "rerun", "rrd", "verify", str(rrd)], check=True)
+        rows = rows_by_entity(verifier, whole)
+        # The full model takes over at 79 s: δ is drawn from then on.
+        assert len(rows) > 30 and rows[("/metrics/delta", "[Scalars:scalars]")] > 10
+        assert rows_by_entity(verifier, stepped) == rows
+
+
 def test_ctrl_c_stops_a_run_with_a_finished_recording(tmp_path):
     rrd = tmp_path / "stopped.rrd"
     timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
@@ -238,7 +290,6 @@ def test_ctrl_c_stops_a_run_with_a_finished_recording(tmp_path):
     timer.join()
     assert time.monotonic() - start < 30.0
     assert rrd.stat().st_size > 0
-    # A Python with rerun-sdk==0.36.3 verifies it: $RERUN_PYTHON (CI's), or this one if it has it.
-    verifier = os.environ.get("RERUN_PYTHON") or (sys.executable if importlib.util.find_spec("rerun") else None)
+    verifier = rerun_verifier()
     if verifier is not None:
         subprocess.run([verifier, "-m", "rerun", "rrd", "verify", str(rrd)], check=True)
