@@ -18,6 +18,7 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
+use crate::estimation::dynamics::Method;
 use crate::runner::{self, RunOptions};
 pub use plan::{Plan, RunSpec, parse_list, parse_seeds, parse_set, parse_shard};
 
@@ -30,7 +31,7 @@ pub struct RunResult {
 }
 
 /// Columns of `results.csv` after the run id, robots, seed and the `--set` keys.
-const SUMMARY_COLUMNS: [&str; 45] = [
+const SUMMARY_COLUMNS: [&str; 50] = [
     "status",
     "error",
     "enclosed_at_s",
@@ -73,6 +74,12 @@ const SUMMARY_COLUMNS: [&str; 45] = [
     "estimate_age_s_max",
     "estimate_age_s_final",
     "first_estimate_at_s",
+    // Share of the scored forecasts each method made, in `Method::ALL`'s order.
+    "forecast_by_persistence",
+    "forecast_by_motion",
+    "forecast_by_kalman",
+    "forecast_by_polynomial",
+    "forecast_by_advection",
     "labelled_share",
     "wall_s",
     "realtime_factor",
@@ -204,6 +211,12 @@ pub fn write_results(out: &Path, set_keys: &[String], results: &[RunResult]) -> 
                     row.extend(stat_cells(st));
                 }
                 row.push(s.first_estimate_at_s.map_or(String::new(), |v| v.to_string()));
+                for m in Method::ALL {
+                    // Empty where no forecast was scored; 0 where others made them all.
+                    let share = s.forecast_methods.get(m.name()).copied();
+                    let scored = !s.forecast_methods.is_empty();
+                    row.push(if scored { share.unwrap_or(0.0).to_string() } else { String::new() });
+                }
                 row.push(s.labelled_share.map_or(String::new(), |v| v.to_string()));
                 row.push(s.wall_s.to_string());
                 row.push(s.realtime_factor.to_string());
@@ -301,4 +314,17 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, String> {
     let plan = Plan::from_file_text(&plan_text)?;
     plots::draw_all(out, &plan)?;
     Ok(rows.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_forecast_share_columns_follow_the_methods() {
+        let first = SUMMARY_COLUMNS.iter().position(|c| *c == "forecast_by_persistence").unwrap();
+        for (k, m) in Method::ALL.iter().enumerate() {
+            assert_eq!(SUMMARY_COLUMNS[first + k], format!("forecast_by_{}", m.name()));
+        }
+    }
 }
