@@ -133,8 +133,8 @@ fn estimates_start_within_a_minute_of_enclosure_and_stay_sane() {
     assert!(first - enclosed <= 60.0, "first estimate {first} s, enclosed {enclosed} s");
     assert!(full - enclosed > 100.0, "the full model waits for full windows: {full} s");
     // The early estimates are of a lowered degree, worse than the full model
-    // (measured: 6.76 % against 4.29 %) but better than the polygon through the
-    // full windows' samples (9.38 %).
+    // (measured: 6.48 % against 4.12 %) but better than the polygon through the
+    // full windows' samples (9.57 %).
     assert!(s.early_delta.max.unwrap() < 0.25, "{:?}", s.early_delta);
     assert!(
         mean(&s.early_delta) < 0.8 * mean(&s.baseline_delta),
