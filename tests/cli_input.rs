@@ -301,6 +301,27 @@ fn duration_on_the_command_line_bounds_the_set_keys() {
 }
 
 #[test]
+fn a_type_error_keeps_the_files_line_with_overrides_and_a_set_value_is_named_by_its_key() {
+    let dir = common::tempdir("type-error-lines");
+    let text = std::fs::read_to_string(common::repo().join("scenarios/advected-dye.toml")).unwrap();
+    let path = dir.join("bad.toml");
+    let line = text.lines().position(|l| l == "robots = 3").unwrap() + 1;
+    std::fs::write(&path, text.replace("robots = 3\n", "robots = \"three\"\n")).unwrap();
+    // The file's own line, with or without overrides (which rewrite the file's TOML).
+    for extra in [&[][..], &["--duration", "30"][..], &["--set", "estimator.poly=1"][..]] {
+        let out = bin().arg("run").arg(&path).args(extra).arg("--quiet").output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr).to_string();
+        assert_one_clear_line(&err, &path, &format!("fleet.robots (line {line})"));
+    }
+    // A bad value set on the command line: its key, and no line of the rewritten text.
+    let good = common::repo().join("scenarios/advected-dye.toml");
+    let out = bin().arg("run").arg(&good).args(["--set", "fleet.robots=three", "--quiet"]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_one_clear_line(&err, &good, "fleet.robots: invalid type");
+    assert!(!err.contains("(line"), "{err}");
+}
+
+#[test]
 fn a_window_too_short_for_the_time_fit_is_warned_about() {
     let dir = common::tempdir("short-window");
     let text = std::fs::read_to_string(common::repo().join("scenarios/advected-dye.toml")).unwrap();

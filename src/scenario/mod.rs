@@ -169,22 +169,34 @@ fn check_finite2(field: &str, v: &[f64; 2]) -> InputResult<()> {
     }
 }
 
-fn toml_error(path: &Path, text: &str, err: &toml::de::Error) -> InputError {
+pub(crate) fn toml_error(path: &Path, text: &str, err: &toml::de::Error) -> InputError {
     toml_error_in(path, text, err, "scenario")
 }
 
 /// Turn a toml/serde error into one line naming the dotted key where it happened;
 /// `what` names the kind of file when no key can be found.
 pub(crate) fn toml_error_in(path: &Path, text: &str, err: &toml::de::Error, what: &str) -> InputError {
+    located_toml_error(path, text, err, what, true)
+}
+
+/// As [`toml_error_in`], for text the user did not write (the file with `--set`
+/// values written in): the key, but not a line number of that text.
+pub(crate) fn toml_error_unlined(path: &Path, text: &str, err: &toml::de::Error) -> InputError {
+    located_toml_error(path, text, err, "scenario", false)
+}
+
+fn located_toml_error(path: &Path, text: &str, err: &toml::de::Error, what: &str, lines: bool) -> InputError {
     let message = err.message().to_string();
     let Some(span) = err.span() else {
         return InputError::new(Some(path), None, format!("not a valid {what}: {message}"));
     };
     let line_no = text[..span.start.min(text.len())].matches('\n').count() + 1;
     let field = key_at(text, span.start);
-    let location = match field {
-        Some(f) => format!("{f} (line {line_no})"),
-        None => format!("line {line_no}"),
+    let location = match (field, lines) {
+        (Some(f), true) => format!("{f} (line {line_no})"),
+        (Some(f), false) => f,
+        (None, true) => format!("line {line_no}"),
+        (None, false) => return InputError::new(Some(path), None, format!("not a valid {what}: {message}")),
     };
     InputError::new(Some(path), Some(&location), message)
 }

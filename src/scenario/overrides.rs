@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use super::Scenario;
+use super::{Scenario, toml_error, toml_error_unlined};
 use crate::error::{InputError, InputResult};
 
 /// A `--set` value: TOML if it parses as a value, else a plain string.
@@ -54,7 +54,15 @@ impl Scenario {
         let text = std::fs::read_to_string(path).map_err(|e| InputError::io(path, &e))?;
         let mut doc = parse_table(&text, path)?;
         apply_sets(&mut doc, path, sets)?;
-        let text = toml::to_string(&doc).map_err(|e| InputError::new(Some(path), None, e.to_string()))?;
-        Self::from_toml(&text, path)
+        let written = toml::to_string(&doc).map_err(|e| InputError::new(Some(path), None, e.to_string()))?;
+        if let Err(e) = toml::from_str::<Scenario>(&written) {
+            // An error the file has already is told by the file's own lines; one a
+            // value set brought, by its key (the rewritten text's lines are no one's).
+            return Err(match toml::from_str::<Scenario>(&text) {
+                Err(in_file) => toml_error(path, &text, &in_file),
+                Ok(_) => toml_error_unlined(path, &written, &e),
+            });
+        }
+        Self::from_toml(&written, path)
     }
 }
