@@ -11,6 +11,22 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_boundary-fleet"))
 }
 
+/// advected-dye with `from` (which it must hold) replaced by `to`, written to a
+/// fresh temp dir as `name`: (the dir, the file).
+fn edited_advected_dye(
+    tag: &str,
+    name: &str,
+    from: &str,
+    to: &str,
+) -> (std::path::PathBuf, std::path::PathBuf) {
+    let dir = common::tempdir(tag);
+    let text = std::fs::read_to_string(common::repo().join("scenarios/advected-dye.toml")).unwrap();
+    assert!(text.contains(from), "advected-dye.toml holds `{from}`");
+    let path = dir.join(name);
+    std::fs::write(&path, text.replace(from, to)).unwrap();
+    (dir, path)
+}
+
 /// Run `check` on a scenario text written to a temp file; return (success, stderr).
 fn check_text(tag: &str, text: &str) -> (bool, String, std::path::PathBuf) {
     let dir = common::tempdir(tag);
@@ -278,11 +294,8 @@ fn too_many_robots_for_the_sampling_rate_is_rejected() {
 #[test]
 fn duration_on_the_command_line_bounds_the_set_keys() {
     // recording.start must lie within the run: the run's duration, not the file's.
-    let dir = common::tempdir("duration-bounds");
-    let text = std::fs::read_to_string(common::repo().join("scenarios/advected-dye.toml")).unwrap();
-    let path = dir.join("short.toml");
-    assert!(text.contains("duration = 480.0"));
-    std::fs::write(&path, text.replace("duration = 480.0", "duration = 10.0")).unwrap();
+    let (dir, path) =
+        edited_advected_dye("duration-bounds", "short.toml", "duration = 480.0", "duration = 10.0");
     let run = |duration: &str| {
         bin()
             .arg("run")
@@ -302,11 +315,10 @@ fn duration_on_the_command_line_bounds_the_set_keys() {
 
 #[test]
 fn a_type_error_keeps_the_files_line_with_overrides_and_a_set_value_is_named_by_its_key() {
-    let dir = common::tempdir("type-error-lines");
-    let text = std::fs::read_to_string(common::repo().join("scenarios/advected-dye.toml")).unwrap();
-    let path = dir.join("bad.toml");
-    let line = text.lines().position(|l| l == "robots = 3").unwrap() + 1;
-    std::fs::write(&path, text.replace("robots = 3\n", "robots = \"three\"\n")).unwrap();
+    let (_dir, path) =
+        edited_advected_dye("type-error-lines", "bad.toml", "robots = 3\n", "robots = \"three\"\n");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let line = text.lines().position(|l| l == "robots = \"three\"").unwrap() + 1;
     // The file's own line, with or without overrides (which rewrite the file's TOML).
     for extra in [&[][..], &["--duration", "30"][..], &["--set", "estimator.poly=1"][..]] {
         let out = bin().arg("run").arg(&path).args(extra).arg("--quiet").output().unwrap();
@@ -323,12 +335,8 @@ fn a_type_error_keeps_the_files_line_with_overrides_and_a_set_value_is_named_by_
 
 #[test]
 fn a_window_too_short_for_the_time_fit_is_warned_about() {
-    let dir = common::tempdir("short-window");
-    let text = std::fs::read_to_string(common::repo().join("scenarios/advected-dye.toml")).unwrap();
-    let path = dir.join("short.toml");
-    assert!(text.contains("window = 600"));
     // 180 samples of the fleet, 60 s of three boats: 1.3 passes of the boundary.
-    std::fs::write(&path, text.replace("window = 600", "window = 180")).unwrap();
+    let (dir, path) = edited_advected_dye("short-window", "short.toml", "window = 600", "window = 180");
     let out = bin()
         .arg("run")
         .arg(&path)

@@ -45,7 +45,7 @@ impl Relabel {
         let nearest = fit.nearest_parameter(sample.t, sample.p, sample.s, REACH);
         let target = match along {
             // s is unwrapped: the lap is kept, the position within it mapped.
-            Some(arcs) => nearest.floor() + arcs.fraction_at(nearest - nearest.floor()),
+            Some(arcs) => nearest.floor() + arcs.fraction_at(nearest),
             None => nearest,
         };
         Sample { s: sample.s + self.weight * (target - sample.s), ..sample }

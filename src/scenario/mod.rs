@@ -90,11 +90,16 @@ impl Scenario {
 
     /// Parse and validate scenario text; `path` names it in errors and anchors relative paths.
     pub fn from_toml(text: &str, path: &Path) -> InputResult<Self> {
-        let mut scenario: Scenario = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
-        scenario.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        scenario.source = path.to_path_buf();
-        scenario.validate().map_err(|e| e.with_file(path))?;
-        Ok(scenario)
+        let scenario: Scenario = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
+        scenario.placed_and_checked(path)
+    }
+
+    /// A parsed scenario anchored at `path` (its relative paths, its errors), validated.
+    pub(super) fn placed_and_checked(mut self, path: &Path) -> InputResult<Self> {
+        self.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        self.source = path.to_path_buf();
+        self.validate().map_err(|e| e.with_file(path))?;
+        Ok(self)
     }
 
     pub fn robots(&self) -> usize {

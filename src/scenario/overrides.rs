@@ -55,14 +55,14 @@ impl Scenario {
         let mut doc = parse_table(&text, path)?;
         apply_sets(&mut doc, path, sets)?;
         let written = toml::to_string(&doc).map_err(|e| InputError::new(Some(path), None, e.to_string()))?;
-        if let Err(e) = toml::from_str::<Scenario>(&written) {
+        match toml::from_str::<Scenario>(&written) {
+            Ok(scenario) => scenario.placed_and_checked(path),
             // An error the file has already is told by the file's own lines; one a
             // value set brought, by its key (the rewritten text's lines are no one's).
-            return Err(match toml::from_str::<Scenario>(&text) {
+            Err(e) => Err(match toml::from_str::<Scenario>(&text) {
                 Err(in_file) => toml_error(path, &text, &in_file),
                 Ok(_) => toml_error_unlined(path, &written, &e),
-            });
+            }),
         }
-        Self::from_toml(&written, path)
     }
 }

@@ -238,8 +238,8 @@ impl EstimationStage {
 
     pub fn ingest(&mut self, labelled: Vec<(usize, Sample)>) {
         // The last tick's estimate, the newest the fleet has, and its arc lengths
-        // if the labels go there.
-        let estimate = self.current.as_ref().filter(|_| self.relabel.is_some());
+        // if the labels go there (`arc_length_below` is set only with `relabel`).
+        let estimate = self.current.as_ref();
         let arcs = estimate
             .filter(|e| e.full_model && self.arc_length_below.is_some_and(|most| e.scatter <= most))
             .map(|e| ArcLengths::new(&e.curve));

@@ -475,15 +475,11 @@ impl Simulation {
     /// written out and readable, and later steps are not observed. For a run stepped
     /// by hand that stops before its end (Python's `Simulation.close`).
     pub fn close_observers_now(&mut self) -> Result<(), RunError> {
-        let mut out = RunOutput {
-            summary: self.summary(),
-            history: Vec::new(),
-            events: self.events.clone(),
-            final_samples: Vec::new(),
-            warnings: self.all_warnings(),
-            stage_times: self.times.clone(),
-        };
-        self.close_observers(&mut out)
+        let mut out = self.take_output();
+        let closed = self.close_observers(&mut out);
+        // The run goes on: its events are still its own.
+        self.events = out.events;
+        closed
     }
 
     /// Close the observers after an error, so that the recording so far is readable.

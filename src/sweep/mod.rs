@@ -211,11 +211,11 @@ pub fn write_results(out: &Path, set_keys: &[String], results: &[RunResult]) -> 
                     row.extend(stat_cells(st));
                 }
                 row.push(s.first_estimate_at_s.map_or(String::new(), |v| v.to_string()));
+                // Empty where no forecast was scored; 0 where others made them all.
+                let scored = !s.forecast_methods.is_empty();
                 for m in Method::ALL {
-                    // Empty where no forecast was scored; 0 where others made them all.
-                    let share = s.forecast_methods.get(m.name()).copied();
-                    let scored = !s.forecast_methods.is_empty();
-                    row.push(if scored { share.unwrap_or(0.0).to_string() } else { String::new() });
+                    let share = s.forecast_methods.get(m.name()).copied().unwrap_or(0.0);
+                    row.push(if scored { share.to_string() } else { String::new() });
                 }
                 row.push(s.labelled_share.map_or(String::new(), |v| v.to_string()));
                 row.push(s.wall_s.to_string());
