@@ -7,7 +7,9 @@
 //! choice — only the coefficients do. Index order is that of the Kronecker
 //! product: h[a(2M+1) + b] = f_a g_b.
 
+use std::collections::HashMap;
 use std::f64::consts::TAU;
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// τ = (t − t_ref)/t_scale.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -37,6 +39,9 @@ impl TimeScaling {
         (t - self.t_ref) / self.t_scale
     }
 }
+
+/// A grid of [`Basis::fourier_grid`]: (M, K).
+type GridKey = (usize, usize);
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Basis {
@@ -81,6 +86,28 @@ impl Basis {
         }
     }
 
+    /// g(j/K) for j = 0..K, row j at `[j(2M+1)..(j+1)(2M+1)]`, as [`Basis::fourier_terms`]
+    /// makes them. A curve is drawn at the same K parameters every tick, several
+    /// times (the estimate, its band, the forecast), so each grid is made once per
+    /// process and shared.
+    pub fn fourier_grid(&self, k: usize) -> Arc<[f64]> {
+        static GRIDS: OnceLock<Mutex<HashMap<GridKey, Arc<[f64]>>>> = OnceLock::new();
+        // A panic elsewhere while the lock was held leaves the map whole: each entry is
+        // inserted complete.
+        let mut grids = GRIDS.get_or_init(Default::default).lock().unwrap_or_else(|e| e.into_inner());
+        let len = self.fourier_len();
+        grids
+            .entry((self.fourier, k))
+            .or_insert_with(|| {
+                let mut grid = vec![0.0; k * len];
+                for (j, row) in grid.chunks_exact_mut(len).enumerate() {
+                    self.fourier_terms(j as f64 / k as f64, row);
+                }
+                grid.into()
+            })
+            .clone()
+    }
+
     /// f(t) into `out` (length N+1).
     pub fn poly_terms(&self, t: f64, out: &mut [f64]) {
         let tau = self.time.tau(t);
@@ -116,6 +143,22 @@ impl Basis {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fourier_grid_is_the_terms_bit_for_bit() {
+        for (m, k) in [(10, 400), (6, 401), (0, 5), (3, 0)] {
+            let basis = Basis::new(m, 2, TimeScaling::IDENTITY);
+            let grid = basis.fourier_grid(k);
+            assert_eq!(grid.len(), k * basis.fourier_len());
+            let mut g = vec![0.0; basis.fourier_len()];
+            for j in 0..k {
+                basis.fourier_terms(j as f64 / k as f64, &mut g);
+                assert_eq!(&grid[j * g.len()..(j + 1) * g.len()], g.as_slice(), "M = {m}, K = {k}, j = {j}");
+            }
+            // Shared, not remade.
+            assert!(Arc::ptr_eq(&grid, &basis.fourier_grid(k)));
+        }
+    }
 
     #[test]
     fn matches_eq_11_definition() {

@@ -4,7 +4,7 @@
 //! B(t) = Σₐ fₐ(t) Cₐ, so each point costs only 2(2M+1) multiply-adds.
 //! The predictive standard deviation at a point is σ √(hᵀ P⁻¹ h).
 
-use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
+use nalgebra::{Cholesky, DMatrix, DVector, DVectorView, Dyn};
 use rayon::prelude::*;
 
 use super::Sample;
@@ -136,12 +136,11 @@ impl CurveFit {
                 lift
             }
         };
-        let mut g = DVector::<f64>::zeros(g_len);
+        let grid = self.basis.fourier_grid(k);
         let mut v = DVector::<f64>::zeros(whitened.nrows());
-        (0..k)
-            .map(|j| {
-                self.basis.fourier_terms(j as f64 / k as f64, g.as_mut_slice());
-                v.gemv(1.0, &whitened, &g, 0.0);
+        grid.chunks_exact(g_len)
+            .map(|g| {
+                v.gemv(1.0, &whitened, &DVectorView::from_slice(g, g_len), 0.0);
                 self.sigma * v.norm()
             })
             .collect()
@@ -230,10 +229,10 @@ const NEAREST_ITERATIONS: usize = 6;
 
 /// K points of the curve whose Fourier coefficients (x, y) are `b`: Σ_b g_b(j/K) B_b.
 pub fn fourier_curve(basis: &Basis, b: &[[f64; 2]], k: usize) -> Vec<DVec2> {
-    let mut g = vec![0.0; basis.fourier_len()];
-    (0..k)
-        .map(|j| {
-            basis.fourier_terms(j as f64 / k as f64, &mut g);
+    basis
+        .fourier_grid(k)
+        .chunks_exact(basis.fourier_len())
+        .map(|g| {
             let mut p = DVec2::ZERO;
             for (gj, bj) in g.iter().zip(b) {
                 p.x += gj * bj[0];

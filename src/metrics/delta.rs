@@ -2,37 +2,126 @@
 //!
 //! An estimated curve can self-intersect (a fold where the fit overshoots). It is
 //! made valid by the non-zero winding rule: every point the curve winds around
-//! (in either direction) is inside. The XOR with the truth is computed by `geo`
-//! (i_overlay) under that rule in one boolean operation, so no separate repair
-//! step is needed.
+//! (in either direction) is inside. The XOR with the truth is computed by
+//! i_overlay (the clipper behind `geo`'s boolean operations) under that rule in
+//! one operation, so no separate repair step is needed; it is called directly
+//! because only the result's area is wanted, not `geo` polygons.
 
-use geo::algorithm::bool_ops::{FillRule, OpType};
-use geo::{Area, BooleanOps, Polygon};
+use std::cell::RefCell;
 
-use crate::geometry::{DVec2, non_zero_region, to_geo};
+use i_overlay::core::fill_rule::FillRule;
+use i_overlay::core::overlay::{IntOverlayOptions, Overlay, ShapeType};
+use i_overlay::core::overlay_rule::OverlayRule;
+use i_overlay::core::solver::Solver;
+use i_overlay::i_float::adapter::FloatPointAdapter;
+use i_overlay::i_float::float::rect::FloatRect;
+use i_overlay::i_float::int::point::IntPoint;
+use i_overlay::i_shape::flat::buffer::FlatContoursBuffer;
 
-fn valid_area_of(p: &Polygon<f64>) -> f64 {
-    non_zero_region(p).unsigned_area()
+use crate::geometry::DVec2;
+
+/// An axis-aligned box around some points, as i_overlay sizes its integer grid.
+#[derive(Clone, Copy)]
+struct Bounds {
+    min: DVec2,
+    max: DVec2,
+}
+
+impl Bounds {
+    fn of(points: &[DVec2]) -> Option<Self> {
+        let first = *points.first()?;
+        Some(
+            points
+                .iter()
+                .fold(Self { min: first, max: first }, |b, &p| Self { min: b.min.min(p), max: b.max.max(p) }),
+        )
+    }
+
+    fn union(self, other: Self) -> Self {
+        Self { min: self.min.min(other.min), max: self.max.max(other.max) }
+    }
+}
+
+/// What one thread reuses from one boolean operation to the next: i_overlay's
+/// segment and graph buffers, the snapped contours and the result. A run scores
+/// four δ a tick, and allocating these each time was a tenth of the cost.
+struct Scratch {
+    overlay: Overlay,
+    subject: Vec<IntPoint>,
+    clip: Vec<IntPoint>,
+    result: FlatContoursBuffer,
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch {
+        // Only the result's area is read, so the plain (non-OGC) extraction does.
+        overlay: Overlay::new_custom(1024, IntOverlayOptions::default(), Solver::default()),
+        subject: Vec::new(),
+        clip: Vec::new(),
+        result: FlatContoursBuffer::default(),
+    });
+}
+
+/// Area of what `rule` keeps of `subject` and `clip` under the non-zero rule.
+///
+/// Both are snapped to i_overlay's integer grid over their joint bounding box (the
+/// grid `geo`'s boolean operations use), and the result's area is summed exactly
+/// in integers, then scaled back.
+fn overlay_area(subject: &[DVec2], clip: &[DVec2], bounds: Bounds, rule: OverlayRule) -> f64 {
+    let rect = FloatRect::new(bounds.min.x, bounds.max.x, bounds.min.y, bounds.max.y);
+    let adapter = FloatPointAdapter::<[f64; 2], f64>::new(rect);
+    SCRATCH.with(|scratch| {
+        let Scratch { overlay, subject: subject_int, clip: clip_int, result } = &mut *scratch.borrow_mut();
+        let snap = |points: &[DVec2], out: &mut Vec<IntPoint>| {
+            out.clear();
+            out.extend(points.iter().map(|p| adapter.float_to_int(&[p.x, p.y])));
+        };
+        snap(subject, subject_int);
+        snap(clip, clip_int);
+        overlay.clear();
+        overlay.add_contour(subject_int, ShapeType::Subject);
+        overlay.add_contour(clip_int, ShapeType::Clip);
+        result.points.clear();
+        result.ranges.clear();
+        overlay.overlay_into(rule, FillRule::NonZero, result);
+        // Outer contours run counter-clockwise and holes clockwise, so the signed
+        // areas sum to the region's.
+        let twice: i128 = result.ranges.iter().map(|r| twice_signed_area(&result.points[r.clone()])).sum();
+        twice as f64 * 0.5 * adapter.inv_scale * adapter.inv_scale
+    })
+}
+
+fn twice_signed_area(contour: &[IntPoint]) -> i128 {
+    let Some(&last) = contour.last() else { return 0 };
+    let mut prev = last;
+    let mut sum = 0i128;
+    for &p in contour {
+        sum += prev.x as i128 * p.y as i128 - p.x as i128 * prev.y as i128;
+        prev = p;
+    }
+    sum
 }
 
 /// Area of a polygon made valid by the non-zero rule.
 pub fn valid_area(poly: &[DVec2]) -> f64 {
-    valid_area_of(&to_geo(poly))
+    match Bounds::of(poly) {
+        Some(bounds) => overlay_area(poly, &[], bounds, OverlayRule::Subject),
+        None => 0.0,
+    }
 }
 
-/// The true region of one instant, converted and measured once for every δ
-/// scored against it (a tick scores the estimate, the baseline, the forecast and
-/// persistence against the same truth).
+/// The true region of one instant, measured once for every δ scored against it
+/// (a tick scores the estimate, the baseline, the forecast and persistence
+/// against the same truth).
 pub struct TrueRegion {
-    polygon: Polygon<f64>,
+    outline: Vec<DVec2>,
+    bounds: Option<Bounds>,
     area: f64,
 }
 
 impl TrueRegion {
     pub fn new(truth: &[DVec2]) -> Self {
-        let polygon = to_geo(truth);
-        let area = valid_area_of(&polygon);
-        Self { polygon, area }
+        Self { outline: truth.to_vec(), bounds: Bounds::of(truth), area: valid_area(truth) }
     }
 
     /// μ(Ω), made valid by the non-zero rule.
@@ -42,11 +131,9 @@ impl TrueRegion {
 
     /// δ of `estimate` against this region; NaN if the region has no area.
     pub fn delta(&self, estimate: &[DVec2]) -> f64 {
-        if self.area <= 0.0 {
-            return f64::NAN;
-        }
-        let xor = self.polygon.boolean_op_with_fill_rule(&to_geo(estimate), OpType::Xor, FillRule::NonZero);
-        xor.unsigned_area() / self.area
+        let Some(truth_bounds) = self.bounds.filter(|_| self.area > 0.0) else { return f64::NAN };
+        let bounds = Bounds::of(estimate).map_or(truth_bounds, |b| truth_bounds.union(b));
+        overlay_area(&self.outline, estimate, bounds, OverlayRule::Xor) / self.area
     }
 }
 
@@ -88,6 +175,59 @@ mod tests {
         let mut b = square(0.5, 0.0, 1.0);
         b.reverse();
         assert!((delta(&a, &b) - 0.5).abs() < 1e-12);
+    }
+
+    /// A wobbly closed curve: `lobes` bumps of relative size `wobble`.
+    fn blob(n: usize, r: f64, centre: DVec2, lobes: f64, wobble: f64, phase: f64) -> Vec<DVec2> {
+        (0..n)
+            .map(|i| {
+                let a = i as f64 / n as f64 * std::f64::consts::TAU;
+                centre + DVec2::from_angle(a) * r * (1.0 + wobble * (lobes * a + phase).sin())
+            })
+            .collect()
+    }
+
+    /// The reference: `geo`'s own boolean operation (the same clipper, with its OGC
+    /// extraction, then `geo`'s area). The direct call may differ from it only by
+    /// the rounding of the area's sum.
+    fn geo_delta(truth: &[DVec2], estimate: &[DVec2]) -> f64 {
+        use crate::geometry::{non_zero_region, to_geo};
+        use geo::algorithm::bool_ops::{FillRule, OpType};
+        use geo::{Area, BooleanOps};
+        let t = to_geo(truth);
+        let xor = t.boolean_op_with_fill_rule(&to_geo(estimate), OpType::Xor, FillRule::NonZero);
+        xor.unsigned_area() / non_zero_region(&t).unsigned_area()
+    }
+
+    #[test]
+    fn agrees_with_geo_to_rounding() {
+        let truth = blob(512, 20.0, DVec2::new(3.0, -2.0), 3.0, 0.2, 0.0);
+        // Near misses, a shifted copy, a folded (self-crossing) curve and a disjoint one.
+        let estimates = [
+            blob(400, 19.6, DVec2::new(3.2, -2.1), 3.0, 0.21, 0.05),
+            blob(400, 20.0, DVec2::new(9.0, 4.0), 2.0, 0.1, 1.0),
+            blob(400, 15.0, DVec2::new(3.0, -2.0), 5.0, 1.4, 0.3),
+            blob(64, 2.0, DVec2::new(100.0, 0.0), 0.0, 0.0, 0.0),
+        ];
+        for (k, e) in estimates.iter().enumerate() {
+            let (ours, reference) = (delta(&truth, e), geo_delta(&truth, e));
+            assert!(reference > 1e-3, "case {k}: {reference}");
+            assert!((ours - reference).abs() <= 1e-12 * reference, "case {k}: {ours} vs {reference}");
+        }
+        let region = TrueRegion::new(&truth);
+        let reference = {
+            use crate::geometry::{non_zero_region, to_geo};
+            use geo::Area;
+            non_zero_region(&to_geo(&truth)).unsigned_area()
+        };
+        assert!((region.area() - reference).abs() <= 1e-12 * reference);
+    }
+
+    #[test]
+    fn empty_estimate_misses_everything() {
+        let truth = square(0.0, 0.0, 1.0);
+        assert!((delta(&truth, &[]) - 1.0).abs() < 1e-12);
+        assert!(TrueRegion::new(&[]).delta(&truth).is_nan());
     }
 
     #[test]

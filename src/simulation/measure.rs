@@ -3,14 +3,12 @@
 //! the boats' distance to the boundary; ε (eq. 20) and e(t) (eq. 21).
 
 use std::collections::{BTreeMap, VecDeque};
-use std::sync::OnceLock;
 
 use super::estimate::EstimationStage;
 use super::fleet::Fleet;
 use super::sample_truth::SampleErrors;
 use crate::estimation::dynamics::Method;
-use crate::field::contour::Contour;
-use crate::geometry::{DVec2, nearest_edge, perimeter};
+use crate::geometry::{ArcLengths, DVec2, nearest_edge, perimeter};
 use crate::metrics::{RunningStats, TrueRegion};
 use rayon::prelude::*;
 
@@ -116,8 +114,6 @@ impl RunStats {
 pub struct TruthScores {
     region: TrueRegion,
     truth: Vec<DVec2>,
-    /// Built for the first band scored (the ticks before any full-model estimate have none).
-    contour: OnceLock<Contour>,
     due: Option<DueScores>,
 }
 
@@ -130,14 +126,10 @@ struct DueScores {
 }
 
 impl TruthScores {
-    fn contour(&self) -> &Contour {
-        self.contour.get_or_init(|| Contour::new(self.truth.clone()))
-    }
-
     fn score_due(&self, p: &Pending) -> DueScores {
         let ((forecast, persistence), coverage) = rayon::join(
             || rayon::join(|| self.region.delta(&p.forecast), || self.region.delta(&p.persistence)),
-            || band_coverage(&p.band, self.contour()),
+            || band_coverage(&p.band, &self.truth),
         );
         DueScores { forecast, persistence, coverage }
     }
@@ -179,7 +171,7 @@ impl MetricsStage {
     /// this beside the estimation stage, which keeps the second core busy.
     pub fn score_truth(&self, tick: usize, truth: &[DVec2]) -> TruthScores {
         let region = TrueRegion::new(truth);
-        let mut scores = TruthScores { region, truth: truth.to_vec(), contour: OnceLock::new(), due: None };
+        let mut scores = TruthScores { region, truth: truth.to_vec(), due: None };
         if let Some(p) = self.pending.iter().find(|p| p.due == tick) {
             scores.due = Some(scores.score_due(p));
         }
@@ -246,7 +238,7 @@ impl MetricsStage {
         let band = estimate.filter(|e| e.full_model).map(|e| e.band.as_slice());
         let (deltas, coverage) = rayon::join(
             || scored.par_iter().map(|p| truth.region.delta(p)).collect::<Vec<_>>(),
-            || band.map(|b| band_coverage(b, truth.contour())),
+            || band.map(|b| band_coverage(b, &truth.truth)),
         );
         let mut deltas = deltas.into_iter();
         let mut next = || deltas.next().expect("one δ per scored polygon");
@@ -320,10 +312,12 @@ impl MetricsStage {
     }
 }
 
-/// Share of the band's points (p, σ) within 2σ of the true boundary (a BVH over its
-/// edges: hundreds of points a tick against hundreds of edges).
-fn band_coverage(band: &[(DVec2, f64)], truth: &Contour) -> f64 {
-    let inside = band.iter().filter(|(p, sigma)| truth.signed_distance(*p).0.abs() <= 2.0 * sigma).count();
+/// Share of the band's points (p, σ) within 2σ of the true boundary. Hundreds of
+/// points a tick against hundreds of edges: [`ArcLengths`] boxes runs of edges,
+/// which is cheaper to build than a BVH and measures in f64.
+fn band_coverage(band: &[(DVec2, f64)], truth: &[DVec2]) -> f64 {
+    let edges = ArcLengths::new(truth);
+    let inside = band.iter().filter(|(p, sigma)| edges.fraction(*p).1 <= 2.0 * sigma).count();
     inside as f64 / band.len().max(1) as f64
 }
 
