@@ -285,13 +285,13 @@ fn predictive_sigma_comes_from_the_fits_own_svd() {
     let (mut worst_svd, mut worst_normal, mut widest) = (0.0f64, 0.0f64, 0.0f64);
     // Point by point, and along the whole curve at once (as the band is drawn).
     let along = fit.curve_with_sigma(20.0, 400);
-    for j in 0..400 {
+    for (j, &(_, along_sigma)) in along.iter().enumerate() {
         let s = j as f64 / 400.0;
         let h = DVector::from_vec(basis.eval_vec(20.0, s));
         let reference = fit.sigma() * qr_spread(&x, &h);
         let sigma = fit.predictive_sigma(20.0, s);
         assert!(sigma > 0.0, "s={s}");
-        worst_svd = worst_svd.max((sigma / reference - 1.0).abs()).max((along[j].1 / reference - 1.0).abs());
+        worst_svd = worst_svd.max((sigma / reference - 1.0).abs()).max((along_sigma / reference - 1.0).abs());
         let from_normal = fit.sigma() * normal.l().solve_lower_triangular(&h).unwrap().norm();
         worst_normal = worst_normal.max((from_normal / reference - 1.0).abs());
         widest = widest.max(sigma);

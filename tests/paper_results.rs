@@ -102,8 +102,8 @@ fn parameter_matches_arc_length_on_a_static_circle() {
                 .collect();
             labelled.extend(sampler.step(t, &obs, &mut ring, &mut events));
             if sampler.enclosed_at().is_some() {
-                for i in 0..n {
-                    speeds[i] = law.speed(sampler.length(i), sampler.successor_length(i));
+                for (i, speed) in speeds.iter_mut().enumerate().take(n) {
+                    *speed = law.speed(sampler.length(i), sampler.successor_length(i));
                 }
             }
         }

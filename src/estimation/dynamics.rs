@@ -656,7 +656,7 @@ mod tests {
         let shifted: Vec<[f64; 2]> = {
             let pts = fourier_curve(&basis, &b, k);
             let mut g = vec![0.0; 5];
-            let mut out = vec![[0.0; 2]; 5];
+            let mut out = [[0.0; 2]; 5];
             for j in 0..k {
                 basis.fourier_terms(j as f64 / k as f64, &mut g);
                 let p = pts[(j + (0.13 * k as f64) as usize) % k];

@@ -174,7 +174,7 @@ impl Information {
     /// fits from few data, where a ridged curve is finite but means nothing.
     pub fn solve_well_posed(&self, basis: &Basis) -> Result<CurveFit, FitError> {
         match self.factor()? {
-            (ch, ridge) if ridge == 0.0 => Ok(self.solve_with(basis, ch)),
+            (ch, 0.0) => Ok(self.solve_with(basis, ch)),
             _ => Err(FitError::RankDeficient),
         }
     }

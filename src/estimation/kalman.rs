@@ -20,6 +20,9 @@
 //! draw its band from this variance but from the forecasts' scored errors
 //! (`estimation::dynamics`).
 
+// The filter's small matrices read best indexed, as they are written on paper.
+#![allow(clippy::needless_range_loop)]
+
 /// Most states per coefficient (constant acceleration).
 const MAX_STATES: usize = 3;
 /// Prior variance of the unseen rates, in units of r: wide, yet finite so that
@@ -332,7 +335,7 @@ mod tests {
     fn the_rate_of_ticks_does_not_change_the_filter() {
         // The same memory in horizons at 30 or 60 ticks per horizon: the same forecast.
         let b = |t: f64| 3.0 + (0.05 * t).sin();
-        let coarse = run(Motion::ConstantAcceleration, 0.5, 30, 600, |k| b(k));
+        let coarse = run(Motion::ConstantAcceleration, 0.5, 30, 600, b);
         let fine = run(Motion::ConstantAcceleration, 0.5, 60, 1199, |k| b(0.5 * k));
         let (c, f) = (coarse.forecast(1.0).unwrap()[0][0], fine.forecast(1.0).unwrap()[0][0]);
         assert!((c - f).abs() < 0.05 * (b(599.0 + 30.0) - b(599.0)).abs(), "{c} vs {f}");

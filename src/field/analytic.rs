@@ -132,12 +132,12 @@ mod tests {
     #[test]
     fn matches_formula() {
         let f = AnalyticPaperField::default();
-        let t = 37.0;
+        let t = 37.0_f64;
         for k in 0..100 {
             let s = k as f64 / 100.0;
             let d = if (0.25..=0.75).contains(&s) { 0.0 } else { 1.0 };
             let want = DVec2::new(
-                50.0 * (2.0 + d * (0.03 * t as f64).sin()) * (2.0 * PI * s).cos(),
+                50.0 * (2.0 + d * (0.03 * t).sin()) * (2.0 * PI * s).cos(),
                 50.0 * (2.0 * PI * s).sin(),
             );
             assert!((f.gamma(t, s) - want).length() < 1e-12);

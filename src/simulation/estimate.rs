@@ -474,7 +474,7 @@ impl EstimationStage {
             let scatter = fit.normal_scatter(self.estimator.samples(ring));
             return Some((fit, n, scatter));
         }
-        if !(pass.perimeter > 0.0) {
+        if pass.perimeter.is_nan() || pass.perimeter <= 0.0 {
             return None;
         }
         // Laps the fused samples cover, and the share of the window they fill.

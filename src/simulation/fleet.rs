@@ -11,6 +11,8 @@ use crate::control::tracker::{BangBangTracker, TrackerState};
 use crate::error::InputResult;
 use crate::geometry::DVec2;
 
+// One per simulation, so the physics variant's size costs nothing.
+#[allow(clippy::large_enum_variant)]
 pub enum Fleet {
     Physics { world: BoatWorld, tracker: BangBangTracker, states: Vec<TrackerState> },
     Kinematic { robots: Vec<KinematicRobot> },

@@ -10,6 +10,8 @@ use crate::geometry::DVec2;
 /// Advance from `t` to `t_next`, one step `dt` later (both taken from the clock,
 /// so that the new time is exactly the one the next step observes). Returns the
 /// true boundary at `t_next` when it had to be built (kinematic robots).
+// The stage reads the simulation's parts it needs, each passed as itself.
+#[allow(clippy::too_many_arguments)]
 pub fn advance(
     t: f64,
     t_next: f64,

@@ -70,6 +70,8 @@ impl SamplingStage {
     /// One sample period at `t`. Returns (robot, sample) for every sample that now
     /// carries an s and whose label has reached the estimator (at once on the ideal
     /// network; a robot's samples arrive in the order they were taken).
+    // The stage reads the simulation's parts it needs, each passed as itself.
+    #[allow(clippy::too_many_arguments)]
     pub fn step(
         &mut self,
         t: f64,
