@@ -146,10 +146,7 @@ impl AdvectedField {
     }
 
     fn step(&mut self, h: f64) {
-        let t = self.t;
-        for p in &mut self.points {
-            *p = self.flow.rk4(*p, t, h);
-        }
+        self.flow.rk4_all(&mut self.points, self.t, h);
         self.t += h;
         self.refine();
     }
@@ -213,7 +210,7 @@ impl BoundaryField for AdvectedField {
         }
         if steps > 0 {
             self.check_simple(steps);
-            self.contour = Contour::new(self.points.clone());
+            self.contour.move_to(self.points.clone());
         }
     }
 

@@ -26,8 +26,17 @@ pub struct CellularFlow {
 
 impl CellularFlow {
     pub fn velocity(&self, p: DVec2, t: f64) -> DVec2 {
+        self.velocity_shifted(p, self.shift(t))
+    }
+
+    /// The cells' lateral shift b sin ωt at t, m.
+    fn shift(&self, t: f64) -> f64 {
+        self.modulation * self.cell_size * (TAU * t / self.period).sin()
+    }
+
+    /// The velocity at p with the cells shifted by `shift` ([`CellularFlow::shift`]).
+    fn velocity_shifted(&self, p: DVec2, shift: f64) -> DVec2 {
         let l = self.cell_size;
-        let shift = self.modulation * l * (TAU * t / self.period).sin();
         let x = PI * (p.x - self.origin.x + shift) / l;
         let y = PI * (p.y - self.origin.y) / l;
         DVec2::new(self.strength * x.sin() * y.cos(), -self.strength * x.cos() * y.sin())
@@ -42,12 +51,25 @@ impl CellularFlow {
         self.strength * l / PI * x.sin() * y.sin()
     }
 
-    /// One classical Runge–Kutta step of a particle.
-    pub fn rk4(&self, p: DVec2, t: f64, h: f64) -> DVec2 {
-        let k1 = self.velocity(p, t);
-        let k2 = self.velocity(p + k1 * (0.5 * h), t + 0.5 * h);
-        let k3 = self.velocity(p + k2 * (0.5 * h), t + 0.5 * h);
-        let k4 = self.velocity(p + k3 * h, t + h);
+    /// One classical Runge–Kutta step of each of `points`: a contour's hundreds of
+    /// vertices share the cells' shift at each stage's time, found once.
+    pub fn rk4_all(&self, points: &mut [DVec2], t: f64, h: f64) {
+        let shifts = self.stage_shifts(t, h);
+        for p in points {
+            *p = self.rk4_shifted(*p, h, shifts);
+        }
+    }
+
+    /// The shifts at t, t + h/2 and t + h.
+    fn stage_shifts(&self, t: f64, h: f64) -> [f64; 3] {
+        [self.shift(t), self.shift(t + 0.5 * h), self.shift(t + h)]
+    }
+
+    fn rk4_shifted(&self, p: DVec2, h: f64, [s0, s1, s2]: [f64; 3]) -> DVec2 {
+        let k1 = self.velocity_shifted(p, s0);
+        let k2 = self.velocity_shifted(p + k1 * (0.5 * h), s1);
+        let k3 = self.velocity_shifted(p + k2 * (0.5 * h), s1);
+        let k4 = self.velocity_shifted(p + k3 * h, s2);
         p + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
     }
 }
@@ -55,6 +77,33 @@ impl CellularFlow {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A step of `rk4_all` against the same motion integrated in a thousand
+    /// midpoint steps of `velocity`: fourth order at the contour's step.
+    #[test]
+    fn rk4_step_follows_the_flow() {
+        let f = CellularFlow {
+            cell_size: 80.0,
+            strength: 0.12,
+            modulation: 0.12,
+            period: 400.0,
+            origin: DVec2::ZERO,
+        };
+        let (t0, h) = (37.0, 0.25);
+        let starts = [DVec2::new(52.0, 46.0), DVec2::new(10.0, 70.0), DVec2::new(79.0, 3.0)];
+        let mut stepped = starts;
+        f.rk4_all(&mut stepped, t0, h);
+        for (&start, &end) in starts.iter().zip(&stepped) {
+            let (mut p, n) = (start, 1000);
+            let dt = h / n as f64;
+            for k in 0..n {
+                let t = t0 + k as f64 * dt;
+                p += f.velocity(p + f.velocity(p, t) * (0.5 * dt), t + 0.5 * dt) * dt;
+            }
+            assert!(end.distance(start) > 1e-3, "the particle moved");
+            assert!(end.distance(p) < 1e-10, "{end} vs {p}");
+        }
+    }
 
     #[test]
     fn velocity_is_curl_of_stream_function_and_divergence_free() {

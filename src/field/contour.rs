@@ -34,6 +34,24 @@ impl Contour {
         Self { vertices, shape }
     }
 
+    /// The same contour with its vertices moved (a field advancing in time). With as
+    /// many vertices as before, the BVH is refitted to them rather than rebuilt:
+    /// an advected contour moves a little each step, and rebuilding was a tenth of
+    /// its run's time.
+    pub fn move_to(&mut self, mut vertices: Vec<DVec2>) {
+        if vertices.len() > 1 && vertices[0].distance(vertices[vertices.len() - 1]) < 1e-12 {
+            vertices.pop();
+        }
+        if vertices.len() != self.vertices.len() {
+            *self = Self::new(vertices);
+            return;
+        }
+        make_ccw(&mut vertices);
+        let pts: Vec<PVec> = vertices.iter().map(|v| PVec::new(v.x as f32, v.y as f32)).collect();
+        self.shape.set_vertices(&pts);
+        self.vertices = vertices;
+    }
+
     pub fn vertices(&self) -> &[DVec2] {
         &self.vertices
     }
@@ -73,6 +91,35 @@ impl Contour {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn wobbly(n: usize, phase: f64) -> Vec<DVec2> {
+        (0..n)
+            .map(|i| {
+                let a = i as f64 / n as f64 * std::f64::consts::TAU;
+                DVec2::from_angle(a) * (10.0 + 2.0 * (3.0 * a + phase).sin())
+            })
+            .collect()
+    }
+
+    /// A moved contour answers as one built afresh from the same vertices, whether
+    /// its BVH was refitted (same count) or rebuilt (another count): to the f32
+    /// precision the queries run in (another tree may settle a near tie of two
+    /// segments the other way).
+    #[test]
+    fn moved_contour_answers_as_a_new_one() {
+        let mut moved = Contour::new(wobbly(200, 0.0));
+        for (n, phase) in [(200, 0.3), (200, 1.1), (230, 1.5), (230, 2.5)] {
+            moved.move_to(wobbly(n, phase));
+            let fresh = Contour::new(wobbly(n, phase));
+            assert_eq!(moved.vertices(), fresh.vertices());
+            for k in 0..400 {
+                let p = DVec2::new(-15.0 + 0.075 * k as f64, 13.0 * (0.37 * k as f64).sin());
+                let ((a, _), (b, _)) = (moved.signed_distance(p), fresh.signed_distance(p));
+                assert!((a - b).abs() <= 1e-5, "n = {n}, p = {p}: {a} vs {b}");
+                assert_eq!(moved.inside(p), fresh.inside(p), "n = {n}, p = {p}");
+            }
+        }
+    }
 
     #[test]
     fn square_signed_distance() {
