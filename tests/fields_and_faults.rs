@@ -88,6 +88,29 @@ fn a_gps_outage_leaves_the_labels_and_the_estimate_intact() {
     }
 }
 
+/// Crossing samples come irregularly, so a boat that lost its fix was once left in
+/// the piecewise boundary: after a 60-s outage its stale path was joined to its next
+/// fix by a chord across the boundary, and over these 700 s δ reached 163 % (mean
+/// 13.6 %; 8.0 % and 13.8 % without the outage). Now it leaves and rejoins as on the
+/// clock: 10.9 % and 36 % (the boat's stretch goes unsampled for a minute).
+#[test]
+fn a_gps_outage_with_crossing_samples_takes_the_boat_out_and_back() {
+    use boundary_fleet::scenario::GpsOutageFault;
+    use boundary_fleet::simulation::Simulation;
+    let mut s = common::scenario("paper-analytic-boats");
+    s.duration = 700.0;
+    s.faults.gps_outage = vec![GpsOutageFault { robot: 1, at: 500.0, duration: 60.0 }];
+    let mut sim = Simulation::new(&s).unwrap();
+    sim.advance(540.0).unwrap();
+    assert!(sim.sampler().is_away(1), "robot 1 quiet for 40 s");
+    assert!(!sim.sampler().is_away(0) && !sim.sampler().is_away(2));
+    sim.advance(100.0).unwrap();
+    assert!(!sim.sampler().is_away(1), "robot 1 back 80 s after its fix returned");
+    let out = sim.finish().unwrap();
+    let (mean, max) = (out.summary.delta.mean.unwrap(), out.summary.delta.max.unwrap());
+    assert!(mean < 0.115 && max < 0.4, "δ mean {mean:.4}, max {max:.4}");
+}
+
 #[test]
 fn an_advected_patch_stays_within_its_vertex_budget() {
     let s = advected_dye_with_budget(300);

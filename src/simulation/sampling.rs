@@ -17,6 +17,10 @@ use crate::scenario::{BoundaryVelocity, SamplingMode, Scenario};
 /// Sample periods a robot may miss before it leaves the piecewise boundary (see
 /// `CooperativeSampler::with_max_gap`).
 const MAX_MISSED_PERIODS: f64 = 4.0;
+/// The same for crossing samples, which come as the zig-zag brings them: every
+/// 1.15 s at the median on the shipped physics scenarios, 99 % within 1.3 s, the
+/// longest 9.9 s (advected-dye). A boat quiet for longer has lost its fix.
+const MAX_MISSED_CROSSING_PERIODS: f64 = 15.0;
 
 pub struct SamplingStage {
     sampler: CooperativeSampler,
@@ -47,11 +51,14 @@ impl SamplingStage {
             BoundaryVelocity::Perpendicular => CooperativeSampler::new(n, cut_radius),
         };
         // On the clock a robot misses periods only when its fix is gone; crossings come
-        // as the zig-zag brings them, and their gaps are the pattern's, not a fault's.
-        let sampler = match s.sampling.mode {
-            SamplingMode::Clock => sampler.with_max_gap(MAX_MISSED_PERIODS * s.sample_period),
-            SamplingMode::Crossings => sampler,
+        // as the zig-zag brings them, so only a longer silence is a lost fix. A quiet
+        // boat left in, its stale path joined to its next fix by a chord across the
+        // boundary, threw the labels off (δ up to 163 % after a 60-s outage).
+        let missed = match s.sampling.mode {
+            SamplingMode::Clock => MAX_MISSED_PERIODS,
+            SamplingMode::Crossings => MAX_MISSED_CROSSING_PERIODS,
         };
+        let sampler = sampler.with_max_gap(missed * s.sample_period);
         Self {
             sampler,
             zdot_mode: s.boundary_velocity(),
