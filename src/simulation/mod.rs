@@ -144,7 +144,9 @@ pub struct Simulation {
     estimation: EstimationStage,
     metrics: MetricsStage,
     tick_state: Option<TickState>,
-    /// Kinematic robots: the true boundary the physics stage built for the next step.
+    /// The true boundary at a step, made once for the stages that read it there (the
+    /// physics stage builds it for kinematic robots; a recorded field's blend of two
+    /// frames costs a millisecond).
     next_boundary: Option<(usize, Vec<DVec2>)>,
     /// Ring messages resent, as far as events have reported them.
     resent_reported: u64,
@@ -307,7 +309,11 @@ impl Simulation {
                 &mut self.events,
             );
             let start = self.times.charge(Stage::Sampling, start);
-            self.sample_truth.inspect(t, self.field.as_ref(), &mut labelled);
+            if !labelled.is_empty() {
+                self.make_boundary_now();
+                let (_, truth) = self.next_boundary.as_ref().expect("just made");
+                self.sample_truth.inspect(t, truth, &mut labelled);
+            }
             let start = self.times.charge(Stage::SampleTruth, start);
             // Fusion hops that arrived since the last sample step see the windows as they were.
             self.estimation.relay(t, false, &mut self.ring);
@@ -344,6 +350,13 @@ impl Simulation {
             self.notify(|o, sim| o.on_tick(sim))?;
         }
         Ok(())
+    }
+
+    /// The true boundary at this step into `next_boundary`, unless it is there.
+    fn make_boundary_now(&mut self) {
+        if self.next_boundary.as_ref().is_none_or(|(step, _)| *step != self.step) {
+            self.next_boundary = Some((self.step, self.field.polygon(self.time())));
+        }
     }
 
     /// Estimation and metrics at a tick.

@@ -6,8 +6,7 @@
 //! a diagnostic that switches label errors off, which no real fleet could do.
 
 use crate::estimation::Sample;
-use crate::field::BoundaryField;
-use crate::geometry::{ArcLengths, wrap_unit};
+use crate::geometry::{ArcLengths, DVec2, wrap_unit};
 use crate::scenario::LabelSource;
 
 /// Weight of each sample in the running origin offset between the labels and the truth.
@@ -38,14 +37,13 @@ impl SampleTruthStage {
         Self { labels, period: sample_period, origin: None, last: None }
     }
 
-    /// Score this period's labelled samples against the boundary at `t` (and, with
-    /// true labels, relabel them).
-    pub fn inspect(&mut self, t: f64, field: &dyn BoundaryField, labelled: &mut [(usize, Sample)]) {
+    /// Score this period's labelled samples against `truth`, the boundary at `t`
+    /// (and, with true labels, relabel them).
+    pub fn inspect(&mut self, t: f64, truth: &[DVec2], labelled: &mut [(usize, Sample)]) {
         if labelled.is_empty() {
             return;
         }
-        let truth = field.polygon(t);
-        let arcs = ArcLengths::new(&truth);
+        let arcs = ArcLengths::new(truth);
         let length = arcs.perimeter();
         let (mut offset, mut label_sq, mut n) = (0.0, 0.0, 0usize);
         for (_, s) in labelled.iter_mut() {
