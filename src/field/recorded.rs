@@ -11,6 +11,8 @@
 
 use std::path::Path;
 
+use rayon::prelude::*;
+
 use super::BoundaryField;
 use super::contour::Contour;
 use crate::error::{InputError, InputResult, csv_header};
@@ -209,8 +211,10 @@ impl BoundaryField for RecordedField {
             return verts.to_vec();
         }
         let dense = crate::geometry::resample_closed(verts, (4 * verts.len()).max(MIN_BLEND_POINTS));
+        // Each point is found on its own, a millisecond a polygon in all: spread over
+        // the threads (in order, so the polygon is the same whatever the split).
         dense
-            .iter()
+            .par_iter()
             .map(|&v| {
                 // A point of frame a has φₐ = 0, so the blended zero level lies within
                 // |φ_b(v)| of it. Newton steps stay inside that disc; if they do not
