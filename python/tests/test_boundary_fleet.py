@@ -282,12 +282,19 @@ def test_a_stepped_simulation_records_what_run_records(tmp_path):
 
 def test_ctrl_c_stops_a_run_with_a_finished_recording(tmp_path):
     rrd = tmp_path / "stopped.rrd"
+    # Python's own handler, even where the test runs with SIGINT ignored (a job
+    # started in the background by a non-interactive shell inherits that, and
+    # Python then leaves Ctrl-C ignored).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
     start = time.monotonic()
     timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        bf.run(PAPER, duration=100000.0, rrd=rrd)
-    timer.join()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            bf.run(PAPER, duration=100000.0, rrd=rrd)
+    finally:
+        timer.join()
+        signal.signal(signal.SIGINT, previous)
     assert time.monotonic() - start < 30.0
     assert rrd.stat().st_size > 0
     verifier = rerun_verifier()
