@@ -22,15 +22,14 @@ impl std::fmt::Debug for Contour {
 
 impl Contour {
     /// Build from vertices in either orientation; a repeated closing vertex is dropped.
-    pub fn new(mut vertices: Vec<DVec2>) -> Self {
-        if vertices.len() > 1 && vertices[0].distance(vertices[vertices.len() - 1]) < 1e-12 {
-            vertices.pop();
-        }
-        make_ccw(&mut vertices);
+    pub fn new(vertices: Vec<DVec2>) -> Self {
+        Self::from_prepared(prepared(vertices))
+    }
+
+    fn from_prepared(vertices: Vec<DVec2>) -> Self {
         let n = vertices.len() as u32;
-        let pts: Vec<PVec> = vertices.iter().map(|v| PVec::new(v.x as f32, v.y as f32)).collect();
         let idx: Vec<[u32; 2]> = (0..n).map(|i| [i, (i + 1) % n]).collect();
-        let shape = Polyline::new(pts, Some(idx));
+        let shape = Polyline::new(parry_points(&vertices), Some(idx));
         Self { vertices, shape }
     }
 
@@ -38,17 +37,13 @@ impl Contour {
     /// many vertices as before, the BVH is refitted to them rather than rebuilt:
     /// an advected contour moves a little each step, and rebuilding was a tenth of
     /// its run's time.
-    pub fn move_to(&mut self, mut vertices: Vec<DVec2>) {
-        if vertices.len() > 1 && vertices[0].distance(vertices[vertices.len() - 1]) < 1e-12 {
-            vertices.pop();
-        }
+    pub fn move_to(&mut self, vertices: Vec<DVec2>) {
+        let vertices = prepared(vertices);
         if vertices.len() != self.vertices.len() {
-            *self = Self::new(vertices);
+            *self = Self::from_prepared(vertices);
             return;
         }
-        make_ccw(&mut vertices);
-        let pts: Vec<PVec> = vertices.iter().map(|v| PVec::new(v.x as f32, v.y as f32)).collect();
-        self.shape.set_vertices(&pts);
+        self.shape.set_vertices(&parry_points(&vertices));
         self.vertices = vertices;
     }
 
@@ -86,6 +81,21 @@ impl Contour {
     pub fn nearest_segment(&self, p: DVec2) -> (usize, f64) {
         crate::geometry::nearest_edge(p, &self.vertices)
     }
+}
+
+/// The vertices as a contour keeps them: without a repeated closing vertex,
+/// counter-clockwise.
+fn prepared(mut vertices: Vec<DVec2>) -> Vec<DVec2> {
+    if vertices.len() > 1 && vertices[0].distance(vertices[vertices.len() - 1]) < 1e-12 {
+        vertices.pop();
+    }
+    make_ccw(&mut vertices);
+    vertices
+}
+
+/// The vertices in parry's (f32) points.
+fn parry_points(vertices: &[DVec2]) -> Vec<PVec> {
+    vertices.iter().map(|v| PVec::new(v.x as f32, v.y as f32)).collect()
 }
 
 #[cfg(test)]

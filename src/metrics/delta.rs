@@ -124,6 +124,11 @@ impl TrueRegion {
         Self { outline: truth.to_vec(), bounds: Bounds::of(truth), area: valid_area(truth) }
     }
 
+    /// The true boundary this region was made from.
+    pub fn outline(&self) -> &[DVec2] {
+        &self.outline
+    }
+
     /// μ(Ω), made valid by the non-zero rule.
     pub fn area(&self) -> f64 {
         self.area

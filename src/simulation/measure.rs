@@ -113,7 +113,6 @@ impl RunStats {
 /// The truth of one tick, ready to score against, and the scores of the forecast due.
 pub struct TruthScores {
     region: TrueRegion,
-    truth: Vec<DVec2>,
     due: Option<DueScores>,
 }
 
@@ -129,7 +128,7 @@ impl TruthScores {
     fn score_due(&self, p: &Pending) -> DueScores {
         let ((forecast, persistence), coverage) = rayon::join(
             || rayon::join(|| self.region.delta(&p.forecast), || self.region.delta(&p.persistence)),
-            || band_coverage(&p.band, &self.truth),
+            || band_coverage(&p.band, self.region.outline()),
         );
         DueScores { forecast, persistence, coverage }
     }
@@ -171,7 +170,7 @@ impl MetricsStage {
     /// this beside the estimation stage, which keeps the second core busy.
     pub fn score_truth(&self, tick: usize, truth: &[DVec2]) -> TruthScores {
         let region = TrueRegion::new(truth);
-        let mut scores = TruthScores { region, truth: truth.to_vec(), due: None };
+        let mut scores = TruthScores { region, due: None };
         if let Some(p) = self.pending.iter().find(|p| p.due == tick) {
             scores.due = Some(scores.score_due(p));
         }
@@ -238,7 +237,7 @@ impl MetricsStage {
         let band = estimate.filter(|e| e.full_model).map(|e| e.band.as_slice());
         let (deltas, coverage) = rayon::join(
             || scored.par_iter().map(|p| truth.region.delta(p)).collect::<Vec<_>>(),
-            || band.map(|b| band_coverage(b, &truth.truth)),
+            || band.map(|b| band_coverage(b, truth.region.outline())),
         );
         let mut deltas = deltas.into_iter();
         let mut next = || deltas.next().expect("one δ per scored polygon");

@@ -362,10 +362,8 @@ impl Simulation {
     /// Estimation and metrics at a tick.
     fn tick(&mut self, t: f64) -> Result<(), RunError> {
         let start = Instant::now();
-        let truth = match self.next_boundary.take() {
-            Some((step, poly)) if step == self.step => poly,
-            _ => self.field.polygon(t),
-        };
+        self.make_boundary_now();
+        let (_, truth) = self.next_boundary.take().expect("just made");
         let mut distances = measure::boat_distances(&self.fleet, &self.active, &truth);
         for (robot, distance) in measure::lost_boats(&distances, &truth) {
             let others = self.active.iter().filter(|&&a| a).count() - 1;
