@@ -1,4 +1,5 @@
-//! Estimator throughput: RLS updates, a batch fit, curve evaluation, δ.
+//! Estimator throughput: RLS updates, a batch fit, curve evaluation, δ (by the
+//! star-shaped sum and by the clipper).
 
 use std::f64::consts::TAU;
 
@@ -66,6 +67,13 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("delta");
     g.throughput(Throughput::Elements(1));
     g.bench_function("two 400-vertex polygons", |b| b.iter(|| delta(black_box(&a), black_box(&e))));
+    // Two vertices swapped: a zig-zag no ray from the centre crosses once, so δ
+    // goes through the clipper instead of the star-shaped sum.
+    let mut zigzag = e.clone();
+    zigzag.swap(100, 101);
+    g.bench_function("two 400-vertex polygons, one zig-zagging (clipper)", |b| {
+        b.iter(|| delta(black_box(&a), black_box(&zigzag)))
+    });
     g.finish();
 }
 

@@ -13,15 +13,33 @@ use boundary_fleet::simulation::{Event, Observer, RunError, RunOutput, Simulatio
 /// Relative agreement asked of pinned figures: they were printed with full precision.
 const PIN_TOLERANCE: f64 = 1e-12;
 
+/// Absolute agreement asked of pinned δ. The pins were printed when every δ went
+/// through the clipper, which snaps vertices to a grid of 2⁻²⁹ of the scene's
+/// half-extent; δ of star-shaped regions is now summed exactly, sector by sector,
+/// and a star-shaped truth's area μ(Ω) too (so the baseline's δ, still clipped,
+/// moves through its denominator).
+/// The grid moves δ by at most 2 (P + P̂) step / μ(Ω) (the bound `metrics::delta`'s
+/// tests check): up to 1.5e-8 for a roundish boundary of any size. The changes
+/// seen are below 1e-9.
+const PIN_DELTA_TOLERANCE: f64 = 1e-9;
+
 fn close(got: f64, want: f64) -> bool {
     (got - want).abs() <= PIN_TOLERANCE * want.abs().max(1e-300)
 }
 
-fn assert_stats(name: &str, got: &StatsSummary, want: [f64; 3]) {
+fn assert_stats_within(name: &str, got: &StatsSummary, want: [f64; 3], close: impl Fn(f64, f64) -> bool) {
     let got = [got.mean.unwrap(), got.max.unwrap(), got.last.unwrap()];
     for (g, w) in got.iter().zip(want) {
         assert!(close(*g, w), "{name}: got {got:?}, pinned {want:?}");
     }
+}
+
+fn assert_stats(name: &str, got: &StatsSummary, want: [f64; 3]) {
+    assert_stats_within(name, got, want, close);
+}
+
+fn assert_delta_stats(name: &str, got: &StatsSummary, want: [f64; 3]) {
+    assert_stats_within(name, got, want, |g, w| (g - w).abs() <= PIN_DELTA_TOLERANCE);
 }
 
 struct Pinned {
@@ -42,9 +60,9 @@ fn assert_pinned(s: &Summary, p: &Pinned) {
     assert_eq!(s.ring_messages, p.ring_messages);
     assert_eq!(s.ring_bytes, p.ring_bytes);
     assert_eq!(s.ring_resent, 0);
-    assert_stats("delta", &s.delta, p.delta);
-    assert_stats("forecast_delta", &s.forecast_delta, p.forecast_delta);
-    assert_stats("baseline_delta", &s.baseline_delta, p.baseline_delta);
+    assert_delta_stats("delta", &s.delta, p.delta);
+    assert_delta_stats("forecast_delta", &s.forecast_delta, p.forecast_delta);
+    assert_delta_stats("baseline_delta", &s.baseline_delta, p.baseline_delta);
     assert_stats("tracking_error_m", &s.tracking_error_m, p.tracking_error_m);
     assert_stats("distribution_error", &s.distribution_error, p.distribution_error);
 }

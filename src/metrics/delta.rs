@@ -6,6 +6,9 @@
 //! i_overlay (the clipper behind `geo`'s boolean operations) under that rule in
 //! one operation, so no separate repair step is needed; it is called directly
 //! because only the result's area is wanted, not `geo` polygons.
+//!
+//! Where both regions are star-shaped about the truth's centroid, which is the
+//! common case, the XOR is summed sector by sector instead ([`super::star`]).
 
 use std::cell::RefCell;
 
@@ -18,6 +21,7 @@ use i_overlay::i_float::float::rect::FloatRect;
 use i_overlay::i_float::int::point::IntPoint;
 use i_overlay::i_shape::flat::buffer::FlatContoursBuffer;
 
+use super::star::{StarOutline, xor_area};
 use crate::geometry::DVec2;
 
 /// An axis-aligned box around some points, as i_overlay sizes its integer grid.
@@ -117,11 +121,18 @@ pub struct TrueRegion {
     outline: Vec<DVec2>,
     bounds: Option<Bounds>,
     area: f64,
+    /// The outline about its centroid, where it is star-shaped about it.
+    star: Option<(DVec2, StarOutline)>,
 }
 
 impl TrueRegion {
     pub fn new(truth: &[DVec2]) -> Self {
-        Self { outline: truth.to_vec(), bounds: Bounds::of(truth), area: valid_area(truth) }
+        let star = centroid(truth).and_then(|c| Some((c, StarOutline::new(truth, c)?)));
+        let area = match &star {
+            Some((_, outline)) => outline.area(),
+            None => valid_area(truth),
+        };
+        Self { outline: truth.to_vec(), bounds: Bounds::of(truth), area, star }
     }
 
     /// The true boundary this region was made from.
@@ -137,9 +148,31 @@ impl TrueRegion {
     /// δ of `estimate` against this region; NaN if the region has no area.
     pub fn delta(&self, estimate: &[DVec2]) -> f64 {
         let Some(truth_bounds) = self.bounds.filter(|_| self.area > 0.0) else { return f64::NAN };
+        let star = self.star.as_ref().and_then(|(c, truth)| Some((truth, StarOutline::new(estimate, *c)?)));
+        if let Some((truth, estimate)) = star {
+            return xor_area(truth, &estimate) / self.area;
+        }
+        self.clipped_delta(estimate, truth_bounds)
+    }
+
+    /// δ by the clipper, whatever the shapes.
+    fn clipped_delta(&self, estimate: &[DVec2], truth_bounds: Bounds) -> f64 {
         let bounds = Bounds::of(estimate).map_or(truth_bounds, |b| truth_bounds.union(b));
         overlay_area(&self.outline, estimate, bounds, OverlayRule::Xor) / self.area
     }
+}
+
+/// The area centroid of a simple polygon; `None` if it has no area.
+fn centroid(polygon: &[DVec2]) -> Option<DVec2> {
+    let origin = *polygon.first()?;
+    let (mut twice_area, mut moment) = (0.0, DVec2::ZERO);
+    for (&p, &q) in polygon.iter().zip(polygon.iter().cycle().skip(1)) {
+        let (p, q) = (p - origin, q - origin);
+        let w = p.perp_dot(q);
+        twice_area += w;
+        moment += (p + q) * w;
+    }
+    (twice_area != 0.0).then(|| origin + moment / (3.0 * twice_area))
 }
 
 /// δ(Ω, Ω̂) = (μ(Ω∖Ω̂) + μ(Ω̂∖Ω)) / μ(Ω).
@@ -215,17 +248,114 @@ mod tests {
             blob(64, 2.0, DVec2::new(100.0, 0.0), 0.0, 0.0, 0.0),
         ];
         for (k, e) in estimates.iter().enumerate() {
-            let (ours, reference) = (delta(&truth, e), geo_delta(&truth, e));
+            let bounds = Bounds::of(&truth).unwrap().union(Bounds::of(e).unwrap());
+            let ours = overlay_area(&truth, e, bounds, OverlayRule::Xor) / valid_area(&truth);
+            let reference = geo_delta(&truth, e);
             assert!(reference > 1e-3, "case {k}: {reference}");
             assert!((ours - reference).abs() <= 1e-12 * reference, "case {k}: {ours} vs {reference}");
         }
-        let region = TrueRegion::new(&truth);
         let reference = {
             use crate::geometry::{non_zero_region, to_geo};
             use geo::Area;
             non_zero_region(&to_geo(&truth)).unsigned_area()
         };
-        assert!((region.area() - reference).abs() <= 1e-12 * reference);
+        assert!((valid_area(&truth) - reference).abs() <= 1e-12 * reference);
+    }
+
+    /// How far the clipper's grid may move δ of `estimate` against `region` (made
+    /// of `truth`): each boundary by up to a step of 2⁻²⁹ of the scene's half-extent,
+    /// so by the band (P + P̂) × step over μ(Ω), with a factor of 2 for the crossings.
+    fn grid_bound(region: &TrueRegion, truth: &[DVec2], estimate: &[DVec2]) -> f64 {
+        let perimeter = |p: &[DVec2]| (0..p.len()).map(|i| p[i].distance(p[(i + 1) % p.len()])).sum::<f64>();
+        let bounds = region.bounds.unwrap().union(Bounds::of(estimate).unwrap());
+        let half_extent = ((bounds.max - bounds.min) * 0.5).max_element();
+        let step = ((half_extent.log2() as i32 - 29) as f64).exp2();
+        2.0 * (perimeter(truth) + perimeter(estimate)) * step / region.area()
+    }
+
+    /// The sector sum against the clipper on the same pairs: near misses at the
+    /// sizes runs score (δ of 0.1 % to 30 %), both orientations, few and many
+    /// vertices. The clipper snaps every vertex and crossing to its integer grid,
+    /// so the two may differ by [`grid_bound`]. The sum itself is exact on offset
+    /// squares (`star`'s own tests).
+    #[test]
+    fn star_sum_agrees_with_the_clipper_to_its_grid() {
+        let mut worst_of_bound: f64 = 0.0;
+        for k in 0..200 {
+            let f = k as f64;
+            let truth =
+                blob(300 + k, 20.0 + f * 0.3, DVec2::new(f, -2.0 * f), 2.0 + (k % 5) as f64, 0.15, 0.1 * f);
+            let mut estimate = blob(
+                40 + 3 * k,
+                (20.0 + f * 0.3) * (1.0 + 0.002 * (k % 17) as f64),
+                DVec2::new(f + 0.01 * (k % 13) as f64, -2.0 * f + 0.2 * (k % 7) as f64 - 0.6),
+                2.0 + (k % 5) as f64,
+                0.15 + 0.01 * (k % 11) as f64,
+                0.1 * f + 0.03 * (k % 3) as f64,
+            );
+            if k % 2 == 1 {
+                estimate.reverse();
+            }
+            let region = TrueRegion::new(&truth);
+            let centre = region.star.as_ref().expect("a wobbly circle is star-shaped").0;
+            assert!(StarOutline::new(&estimate, centre).is_some(), "case {k} takes the sector sum");
+            let (ours, clipped) =
+                (region.delta(&estimate), region.clipped_delta(&estimate, region.bounds.unwrap()));
+            assert!(clipped > 1e-3 && clipped < 0.5, "case {k}: {clipped}");
+            let bound = grid_bound(&region, &truth, &estimate);
+            assert!((ours - clipped).abs() <= bound, "case {k}: {ours} vs {clipped}, bound {bound:e}");
+            worst_of_bound = worst_of_bound.max((ours - clipped).abs() / bound);
+        }
+        eprintln!("largest difference: {worst_of_bound:.3} of the grid's bound");
+    }
+
+    /// A random polygon about `centre`: `n` vertices at sorted random angles, its
+    /// radius a random sum of harmonics (which may fold it, or leave `centre`
+    /// outside), from the generator state `x`.
+    fn random_polygon(x: &mut u64, centre: DVec2) -> Vec<DVec2> {
+        let mut next = || {
+            *x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (*x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let n = 3 + (next() * 200.0) as usize;
+        let r0 = 1.0 + 100.0 * next();
+        let harmonics: Vec<(f64, f64, f64)> =
+            (0..3).map(|_| ((1.0 + (next() * 6.0).floor()), 0.5 * next() * next(), 6.3 * next())).collect();
+        let mut angles: Vec<f64> = (0..n).map(|_| std::f64::consts::TAU * next()).collect();
+        angles.sort_by(f64::total_cmp);
+        angles
+            .into_iter()
+            .map(|a| {
+                let r = r0 * (1.0 + harmonics.iter().map(|(k, w, ph)| w * (k * a + ph).sin()).sum::<f64>());
+                centre + DVec2::from_angle(a) * r
+            })
+            .collect()
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(400))]
+        /// Whatever the shapes (few vertices or many, either orientation, centres
+        /// apart, folds that send δ to the clipper), δ is the clipper's to its grid.
+        #[test]
+        fn delta_is_the_clippers_whatever_the_shapes(seed in 0u64..u64::MAX, reversed: bool) {
+            let mut x = seed;
+            let truth = random_polygon(&mut x, DVec2::new(-3.0, 7.0));
+            let shift = DVec2::new((x % 97) as f64 * 0.05, (x % 89) as f64 * 0.05);
+            let mut estimate = random_polygon(&mut x, DVec2::new(-3.0, 7.0) + shift);
+            if reversed {
+                estimate.reverse();
+            }
+            let region = TrueRegion::new(&truth);
+            proptest::prop_assume!(region.area() > 0.0);
+            let (ours, clipped) = (region.delta(&estimate), region.clipped_delta(&estimate, region.bounds.unwrap()));
+            let star = region.star.as_ref().is_some_and(|(c, _)| StarOutline::new(&estimate, *c).is_some());
+            if star {
+                let bound = grid_bound(&region, &truth, &estimate);
+                proptest::prop_assert!((ours - clipped).abs() <= bound, "{} vs {}, bound {:e}", ours, clipped, bound);
+            } else {
+                proptest::prop_assert_eq!(ours.to_bits(), clipped.to_bits());
+            }
+        }
     }
 
     #[test]

@@ -4,6 +4,7 @@
 
 pub mod delta;
 pub mod distribution;
+mod star;
 pub mod stats;
 
 pub use delta::{TrueRegion, delta};
