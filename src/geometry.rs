@@ -125,23 +125,49 @@ impl<'a> ArcLengths<'a> {
         if self.poly.is_empty() {
             return (0.0, f64::INFINITY);
         }
-        let box_d2 = |(lo, hi): (DVec2, DVec2)| (lo - p).max(p - hi).max(DVec2::ZERO).length_squared();
         let nearest_box = (0..self.boxes.len())
-            .map(|b| (b, box_d2(self.boxes[b])))
+            .map(|b| (b, self.box_distance_sq(b, p)))
             .fold((0, f64::INFINITY), |best, c| if c.1 < best.1 { c } else { best })
             .0;
         let mut best = (usize::MAX, 0.0, f64::INFINITY);
         let runs = std::iter::once(nearest_box).chain((0..self.boxes.len()).filter(|&b| b != nearest_box));
         for run in runs {
-            // A hair of slack: a closest point computed an ulp outside its box.
-            if box_d2(self.boxes[run]) > best.2 * (1.0 + 1e-9) + 1e-18 {
-                continue;
+            if self.box_may_be_within(run, p, best.2) {
+                self.scan(p, self.run_edges(run), &mut best);
             }
-            self.scan(p, run * EDGE_RUN..((run + 1) * EDGE_RUN).min(self.poly.len()), &mut best);
         }
         let (i, u, d2) = best;
         let along = self.edges.get(i).map_or(0.0, |&(along, len)| along + u * len);
         (if self.perimeter > 0.0 { along / self.perimeter } else { 0.0 }, d2.sqrt())
+    }
+
+    /// Whether the outline comes within `r` of `p`: exactly `self.fraction(p).1 <= r`,
+    /// but it stops at the first edge that does, and skips the runs whose box is
+    /// farther (a band coverage asks this of hundreds of points a tick).
+    pub fn within(&self, p: DVec2, r: f64) -> bool {
+        let (poly, n) = (self.poly, self.poly.len());
+        (0..self.boxes.len()).filter(|&b| self.box_may_be_within(b, p, r * r)).any(|run| {
+            self.run_edges(run)
+                .any(|i| closest_on_segment(p, poly[i], poly[(i + 1) % n]).0.distance_squared(p).sqrt() <= r)
+        })
+    }
+
+    /// Distance² from `p` to the box of run `run` (0 inside it).
+    fn box_distance_sq(&self, run: usize, p: DVec2) -> f64 {
+        let (lo, hi) = self.boxes[run];
+        (lo - p).max(p - hi).max(DVec2::ZERO).length_squared()
+    }
+
+    /// Whether run `run` may hold an edge within distance² `d2` of `p`: its box is
+    /// no farther, with a hair of slack (a closest point computed an ulp outside
+    /// its box).
+    fn box_may_be_within(&self, run: usize, p: DVec2, d2: f64) -> bool {
+        self.box_distance_sq(run, p) <= d2 * (1.0 + 1e-9) + 1e-18
+    }
+
+    /// The edges of run `run`.
+    fn run_edges(&self, run: usize) -> std::ops::Range<usize> {
+        run * EDGE_RUN..((run + 1) * EDGE_RUN).min(self.poly.len())
     }
 
     /// The nearest of `edges` to `p` into `best` (edge, fraction along it, distance²)
@@ -413,10 +439,22 @@ mod tests {
             })
             .collect();
         points.extend(poly.iter().step_by(7).copied());
-        for p in points {
+        for &p in &points {
             assert_eq!(arcs.fraction(p), scan(p), "{p}");
         }
         assert_eq!(ArcLengths::new(&[]).fraction(DVec2::ZERO), (0.0, f64::INFINITY));
+        // `within` says what the scan's distance says, at radii about the distance
+        // itself (the same value too) as well as far off.
+        let (mut near, mut far) = (0, 0);
+        for (k, &p) in points.iter().enumerate() {
+            let d = scan(p).1;
+            for r in [d, d * (1.0 - 1e-12), d * 1.01, d * 0.99, 0.5 * (k % 9) as f64] {
+                assert_eq!(arcs.within(p, r), d <= r, "{p} at {r}");
+                if d <= r { near += 1 } else { far += 1 }
+            }
+        }
+        assert!(near > 1000 && far > 1000, "{near} {far}");
+        assert!(!ArcLengths::new(&[]).within(DVec2::ZERO, 1.0));
     }
 
     #[test]

@@ -274,11 +274,21 @@ impl EstimationStage {
         ring.members().iter().map(|&i| self.estimator.window(i).len()).sum()
     }
 
-    /// The tick's estimate and baseline, once the boundary is enclosed (with length
-    /// `perimeter` as the sampler measured it). Member `tick mod n` asks for the fit.
+    /// The tick's polygon baseline, once the boundary is enclosed and, like the
+    /// paper's comparison, the windows are full. It reads only the samples, so it
+    /// is made before [`Self::update`] and scored while the estimate is made.
+    pub fn update_baseline(&mut self, perimeter: Option<f64>, ring: &RingNetwork) {
+        self.baseline = None;
+        if perimeter.is_some() && !ring.members().is_empty() && self.windows_full(ring) {
+            let base = last_lap_polygon(self.estimator.samples(ring));
+            self.baseline = (base.len() >= 3).then_some(base);
+        }
+    }
+
+    /// The tick's estimate, once the boundary is enclosed (with length `perimeter`
+    /// as the sampler measured it). Member `tick mod n` asks for the fit.
     pub fn update(&mut self, t: f64, tick: usize, perimeter: Option<f64>, ring: &mut RingNetwork) {
         self.current = None;
-        self.baseline = None;
         self.withheld = None;
         let members = ring.members();
         if let (Some(perimeter), false) = (perimeter, members.is_empty()) {
@@ -290,11 +300,6 @@ impl EstimationStage {
             self.current = self.fit(t, ring);
             if let (Some(b), Some(e)) = (&mut self.bias, &self.current) {
                 b.update(&e.fit, ring.members());
-            }
-            // The baseline, like the paper's comparison, starts with the full windows.
-            if full {
-                let base = last_lap_polygon(self.estimator.samples(ring));
-                self.baseline = (base.len() >= 3).then_some(base);
             }
         }
         if let (Some(_), Some(e)) = (&self.flow, &mut self.current) {

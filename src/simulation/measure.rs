@@ -10,7 +10,6 @@ use super::sample_truth::SampleErrors;
 use crate::estimation::dynamics::Method;
 use crate::geometry::{ArcLengths, DVec2, nearest_edge, perimeter};
 use crate::metrics::{RunningStats, TrueRegion};
-use rayon::prelude::*;
 
 /// One tick of metrics.
 #[derive(Debug, Clone, PartialEq)]
@@ -110,9 +109,11 @@ impl RunStats {
     }
 }
 
-/// The truth of one tick, ready to score against, and the scores of the forecast due.
+/// The truth of one tick, ready to score against, the baseline's δ and the scores
+/// of the forecast due.
 pub struct TruthScores {
     region: TrueRegion,
+    baseline: Option<f64>,
     due: Option<DueScores>,
 }
 
@@ -165,15 +166,17 @@ impl MetricsStage {
         }
     }
 
-    /// What can be scored before the tick's estimate is made: the truth, and the
-    /// forecast and persistence made a horizon ago against it. The simulation runs
-    /// this beside the estimation stage, which keeps the second core busy.
-    pub fn score_truth(&self, tick: usize, truth: &[DVec2]) -> TruthScores {
+    /// What can be scored before the tick's estimate is made: the truth, the tick's
+    /// `baseline` and the forecast and persistence made a horizon ago against it.
+    /// The simulation runs this beside the estimation stage, which keeps the second
+    /// core busy.
+    pub fn score_truth(&self, tick: usize, truth: &[DVec2], baseline: Option<&[DVec2]>) -> TruthScores {
         let region = TrueRegion::new(truth);
-        let mut scores = TruthScores { region, due: None };
-        if let Some(p) = self.pending.iter().find(|p| p.due == tick) {
-            scores.due = Some(scores.score_due(p));
-        }
+        let mut scores = TruthScores { region, baseline: None, due: None };
+        let due = self.pending.iter().find(|p| p.due == tick);
+        let (baseline, due) =
+            rayon::join(|| baseline.map(|b| scores.region.delta(b)), || due.map(|p| scores.score_due(p)));
+        (scores.baseline, scores.due) = (baseline, due);
         scores
     }
 
@@ -229,24 +232,17 @@ impl MetricsStage {
             (Some(p), None) => Some(truth.score_due(p)),
             (None, _) => None,
         };
-        // The polygons this tick scores, all against the same truth: δ is most of the
-        // metrics' time, and the scores are independent, so they run in parallel. The
-        // results are read back below in this order.
-        let scored: Vec<&[DVec2]> =
-            [estimate.map(|e| e.curve.as_slice()), estimation.baseline()].into_iter().flatten().collect();
+        // The estimate's δ and its band's coverage, against the same truth, in parallel.
         let band = estimate.filter(|e| e.full_model).map(|e| e.band.as_slice());
-        let (deltas, coverage) = rayon::join(
-            || scored.par_iter().map(|p| truth.region.delta(p)).collect::<Vec<_>>(),
+        let (delta, coverage) = rayon::join(
+            || estimate.map(|e| truth.region.delta(&e.curve)),
             || band.map(|b| band_coverage(b, truth.region.outline())),
         );
-        let mut deltas = deltas.into_iter();
-        let mut next = || deltas.next().expect("one δ per scored polygon");
-        if let Some(e) = estimate {
+        if let (Some(e), Some(d)) = (estimate, delta) {
             self.first_estimate_at.get_or_insert(input.t);
             row.degree = Some(e.degree);
             row.estimate_age = Some(e.age);
             self.stats.estimate_age.push(e.age);
-            let d = next();
             if e.full_model {
                 self.full_model_at.get_or_insert(input.t);
                 row.delta = Some(d);
@@ -259,8 +255,7 @@ impl MetricsStage {
                 self.stats.early_delta.push(d);
             }
         }
-        if estimation.baseline().is_some() {
-            let d = next();
+        if let Some(d) = truth.baseline {
             row.baseline_delta = Some(d);
             self.stats.baseline_delta.push(d);
         }
@@ -316,7 +311,7 @@ impl MetricsStage {
 /// which is cheaper to build than a BVH and measures in f64.
 fn band_coverage(band: &[(DVec2, f64)], truth: &[DVec2]) -> f64 {
     let edges = ArcLengths::new(truth);
-    let inside = band.iter().filter(|(p, sigma)| edges.fraction(*p).1 <= 2.0 * sigma).count();
+    let inside = band.iter().filter(|(p, sigma)| edges.within(*p, 2.0 * sigma)).count();
     inside as f64 / band.len().max(1) as f64
 }
 

@@ -390,11 +390,16 @@ impl Simulation {
         let windows_full = self.estimation.windows_full(&self.ring);
         let perimeter = enclosed.then(|| sampler.total_length());
         let start = self.times.charge(Stage::Metrics, start);
-        // The truth is scored on the other core while the estimate is made.
+        // The truth, and the baseline against it, are scored on the other core while
+        // the estimate is made.
+        self.estimation.update_baseline(perimeter, &self.ring);
+        let baseline = self.estimation.baseline().map(<[DVec2]>::to_vec);
         let (tick, metrics, estimation, ring) =
             (self.ticks, &self.metrics, &mut self.estimation, &mut self.ring);
-        let (truth_scores, ()) =
-            rayon::join(|| metrics.score_truth(tick, &truth), || estimation.update(t, tick, perimeter, ring));
+        let (truth_scores, ()) = rayon::join(
+            || metrics.score_truth(tick, &truth, baseline.as_deref()),
+            || estimation.update(t, tick, perimeter, ring),
+        );
         let start = self.times.charge(Stage::Estimation, start);
         let input = TickInput {
             t,
