@@ -9,6 +9,7 @@ use rerun::{Color, Radius, RecordingStream, RecordingStreamBuilder, TextLog};
 use super::blueprint::default_layout;
 use super::columns::{ColumnBuffer, Drawing};
 use super::entities as ent;
+use super::sender::ColumnSender;
 use crate::geometry::DVec2;
 
 /// Where the recording goes: any combination of a file, a viewer to connect to, a spawned viewer.
@@ -44,6 +45,8 @@ pub struct Recorder {
     rec: RecordingStream,
     /// Each tick's drawings, until the next flush.
     columns: ColumnBuffer,
+    /// Sends the flushed drawings, off the simulation's thread.
+    sender: ColumnSender,
     /// The frame time set last, s.
     time: f64,
     flushed_at: f64,
@@ -189,9 +192,11 @@ impl Recorder {
             rec.log_static(path, &style).map_err(err)?;
         }
         let live = sinks.spawn || sinks.connect.is_some();
+        let sender = ColumnSender::new(&rec)?;
         Ok(Self {
             rec,
             columns: ColumnBuffer::default(),
+            sender,
             time: 0.0,
             flushed_at: 0.0,
             live,
@@ -209,14 +214,14 @@ impl Recorder {
         if due { self.flush() } else { Ok(()) }
     }
 
-    /// Send every buffered frame.
+    /// Send every buffered frame (queued to the sending thread).
     pub fn flush(&mut self) -> RecordResult<()> {
         self.flushed_at = self.time;
         self.flushed_wall = Instant::now();
         if self.columns.is_empty() {
             return Ok(());
         }
-        self.columns.flush(&self.rec)
+        self.sender.send(std::mem::take(&mut self.columns))
     }
 
     fn draw(&mut self, path: &str, drawing: Drawing) {
@@ -355,7 +360,7 @@ impl Recorder {
     /// Flush everything; the file sink writes its footer when the stream closes.
     /// A viewer that cannot be reached fails the flush after at most [`FLUSH_TIMEOUT`].
     pub fn finish(mut self) -> RecordResult<()> {
-        let buffered = self.flush();
+        let buffered = self.flush().and(self.sender.finish());
         let flushed = self.rec.flush_with_timeout(FLUSH_TIMEOUT);
         self.rec.disconnect();
         drop(self.rec);
