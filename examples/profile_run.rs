@@ -25,16 +25,16 @@ fn main() {
     }
     let repeats: usize = args.get(3).map_or(1, |r| r.parse().expect("REPEATS is a whole number"));
     let rrd = std::env::temp_dir().join("profile_run.rrd");
-    let fastest = |sinks: Sinks| -> RunOutput {
-        (0..repeats.max(1))
-            .map(|_| {
-                runner::run(&s, &RunOptions { sinks: sinks.clone(), ..Default::default() }).expect("run")
-            })
-            .min_by(|a, b| a.summary.wall_s.total_cmp(&b.summary.wall_s))
-            .expect("at least one run")
-    };
-    let plain = fastest(Sinks::default());
-    let recorded = fastest(Sinks { rrd: Some(rrd.clone()), ..Default::default() });
+    // The two kinds of run alternate, so that a drift of the machine's speed
+    // (a shared one drifts by tens of percent) falls on both alike.
+    let once = |sinks: Sinks| runner::run(&s, &RunOptions { sinks, ..Default::default() }).expect("run");
+    let faster = |a: RunOutput, b: RunOutput| if b.summary.wall_s < a.summary.wall_s { b } else { a };
+    let to_file = || Sinks { rrd: Some(rrd.clone()), ..Default::default() };
+    let (mut plain, mut recorded) = (once(Sinks::default()), once(to_file()));
+    for _ in 1..repeats {
+        plain = faster(plain, once(Sinks::default()));
+        recorded = faster(recorded, once(to_file()));
+    }
     println!("{} with {} robots, {:.0} s simulated", s.name, s.robots(), s.duration);
     println!("{:<14} {:>12} {:>16}", "stage", "no recording", "with recording");
     for stage in Stage::ALL {
