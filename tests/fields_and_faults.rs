@@ -91,8 +91,9 @@ fn a_gps_outage_leaves_the_labels_and_the_estimate_intact() {
 /// Crossing samples come irregularly, so a boat that lost its fix was once left in
 /// the piecewise boundary: after a 60-s outage its stale path was joined to its next
 /// fix by a chord across the boundary, and over these 700 s δ reached 163 % (mean
-/// 13.6 %; 8.0 % and 13.8 % without the outage). Now it leaves and rejoins as on the
-/// clock: 10.9 % and 36 % (the boat's stretch goes unsampled for a minute).
+/// 13.6 %; 8.0 % and 13.8 % without the outage). Then it left and rejoined as on the
+/// clock: 10.9 % and 36 %. Now its old piece stays in until its predecessor passes
+/// it, and the others' samples go on being labelled: 8.9 % and 18.5 %.
 #[test]
 fn a_gps_outage_with_crossing_samples_takes_the_boat_out_and_back() {
     use boundary_fleet::scenario::GpsOutageFault;
@@ -108,7 +109,42 @@ fn a_gps_outage_with_crossing_samples_takes_the_boat_out_and_back() {
     assert!(!sim.sampler().is_away(1), "robot 1 back 80 s after its fix returned");
     let out = sim.finish().unwrap();
     let (mean, max) = (out.summary.delta.mean.unwrap(), out.summary.delta.max.unwrap());
-    assert!(mean < 0.115 && max < 0.4, "δ mean {mean:.4}, max {max:.4}");
+    assert!(mean < 0.095 && max < 0.21, "δ mean {mean:.4}, max {max:.4}");
+}
+
+/// While a quiet boat's old piece is passed, the piecewise boundary stays closed and
+/// the others' samples keep their labels. When the piece was dropped as the boat went
+/// away, ℓ fell by a quarter (the stretch up to its last fix held by no path) and no
+/// sample was labelled for 40 s, until its predecessor reached its successor's path.
+#[test]
+fn a_quiet_boats_old_piece_holds_its_stretch_until_it_is_passed() {
+    use boundary_fleet::scenario::GpsOutageFault;
+    use boundary_fleet::simulation::Simulation;
+    let mut s = common::scenario("paper-analytic-boats");
+    s.duration = 600.0;
+    s.faults.gps_outage = vec![GpsOutageFault { robot: 1, at: 500.0, duration: 60.0 }];
+    let mut sim = Simulation::new(&s).unwrap();
+    sim.advance(499.0).unwrap();
+    let before = sim.sampler().total_length();
+    let (mut shortest, mut longest, mut most_behind) = (f64::INFINITY, 0.0f64, 0.0f64);
+    let mut seen_away = false;
+    while sim.time() < 556.0 {
+        sim.advance(1.0).unwrap();
+        seen_away |= sim.sampler().is_away(1);
+        let length = sim.sampler().total_length();
+        (shortest, longest) = (shortest.min(length), longest.max(length));
+        for robot in [0, 2] {
+            let newest =
+                sim.window_samples().filter(|(r, _)| *r == robot).map(|(_, smp)| smp.t).fold(0.0, f64::max);
+            most_behind = most_behind.max(sim.time() - newest);
+        }
+    }
+    assert!(seen_away, "robot 1 went away");
+    assert!(
+        shortest > 0.9 * before && longest < 1.15 * before,
+        "ℓ {shortest:.1}–{longest:.1} m, {before:.1} m before"
+    );
+    assert!(most_behind < 6.0, "the others' newest labelled sample fell {most_behind:.1} s behind");
 }
 
 #[test]

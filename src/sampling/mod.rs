@@ -87,6 +87,20 @@ struct RobotSampler {
     /// Out of the piecewise boundary after going quiet (see [`CooperativeSampler::with_max_gap`]),
     /// until its fresh path is cut again.
     away: bool,
+    /// Away, but its old path still holds the stretch up to where it was last seen:
+    /// its predecessor goes on cutting it, and its last line its successor's path,
+    /// until the predecessor passes its end.
+    stale_piece: bool,
+}
+
+impl RobotSampler {
+    /// Out of the piecewise boundary: no path, no piece.
+    fn drop_piece(&mut self) {
+        self.stale_piece = false;
+        self.path.clear();
+        self.length = 0.0;
+        self.cut_s = None;
+    }
 }
 
 pub struct CooperativeSampler {
@@ -124,6 +138,7 @@ impl CooperativeSampler {
             cut_s: None,
             closed: false,
             away: false,
+            stale_piece: false,
         };
         Self {
             robots: vec![r; robots],
@@ -221,6 +236,11 @@ impl CooperativeSampler {
         for &i in &members {
             if let Some(obs) = observations[i] {
                 let r = &mut self.robots[i];
+                if r.stale_piece {
+                    // Its fix is back before the old piece ran out: it starts a fresh
+                    // path, not a chord from where it was last seen.
+                    r.drop_piece();
+                }
                 // After enclosure the new point gets a provisional s by arc length (last
                 // period's ℓ), so that a cut on the newest segment (a predecessor close
                 // behind) interpolates a finite s; labelling below replaces it.
@@ -269,7 +289,7 @@ impl CooperativeSampler {
         let away_before: Vec<usize> = members.iter().copied().filter(|&i| self.robots[i].away).collect();
         for (i, cut) in &cuts {
             let r = &mut self.robots[*i];
-            if r.away {
+            if r.away && !r.stale_piece {
                 // Back once its fresh path reaches its predecessor's line.
                 let fresh = r.latest.is_some_and(|o| self.max_gap.is_some_and(|gap| now - o.t <= gap));
                 if !(fresh && cut.is_some()) {
@@ -312,22 +332,28 @@ impl CooperativeSampler {
     }
 
     /// After enclosure: members quiet for longer than `max_gap` leave the piecewise
-    /// boundary (their path and piece are dropped).
+    /// boundary. Their old piece stays in until their predecessor has passed it, so
+    /// that the stretch stays covered: dropped at once, it left ℓ a quarter short of
+    /// the loop, and no sample was labelled until the predecessor reached the
+    /// successor's path (25–40 s of a 3-boat fleet; δ up to 36 %).
     fn mark_quiet_away(&mut self, now: f64, members: &[usize]) {
         let Some(gap) = self.max_gap else { return };
         for &i in members {
             let r = &mut self.robots[i];
             if !r.away && r.latest.is_none_or(|o| now - o.t > gap) {
                 r.away = true;
-                r.path.clear();
-                r.length = 0.0;
-                r.cut_s = None;
+                r.stale_piece = r.latest.is_some() && !r.path.is_empty();
+                if !r.stale_piece {
+                    r.drop_piece();
+                }
             }
         }
     }
 
     /// Each robot's cut of its own path by its predecessor's ż line (the nearest
-    /// predecessor that is not away); sets `closed`.
+    /// predecessor that is not away, or away with a stale piece); sets `closed`.
+    /// Behind stale pieces, the nearest robot that is not away cuts the path once its
+    /// line reaches it: it has passed their ends, and they are dropped.
     fn find_cuts(
         &mut self,
         members: &[usize],
@@ -335,19 +361,47 @@ impl CooperativeSampler {
         enclosed: bool,
     ) -> Vec<(usize, Option<cut::Cut>)> {
         let drifting = self.measured_zdot && enclosed;
-        let mut cuts = Vec::with_capacity(members.len());
-        for &i in members {
+        let behind = |robots: &[RobotSampler], i: usize, stop_at_stale: bool| {
             let mut pred = ring.predecessor(i);
-            while self.robots[pred].away && pred != i {
+            while robots[pred].away && !(stop_at_stale && robots[pred].stale_piece) && pred != i {
                 pred = ring.predecessor(pred);
             }
-            let line = if pred == i { None } else { self.robots[pred].latest };
-            let cut = line.and_then(|z| {
+            (pred != i).then_some(pred)
+        };
+        let cut_by = |robots: &[RobotSampler], i: usize, pred: Option<usize>| {
+            pred.and_then(|k| robots[k].latest).and_then(|z| {
                 let now = drifting.then_some(z.t);
-                find_cut_drifting(&self.robots[i].path, z.p, z.zdot, self.cut_radius, now)
-            });
-            self.robots[i].closed = cut.is_some();
+                find_cut_drifting(&robots[i].path, z.p, z.zdot, self.cut_radius, now)
+            })
+        };
+        let mut cuts = Vec::with_capacity(members.len());
+        let mut passed: Vec<usize> = Vec::new();
+        for &i in members {
+            let pred = behind(&self.robots, i, true);
+            let mut cut = cut_by(&self.robots, i, pred);
+            // A stale line stays where it is: the path, cut there once, starts on it.
+            let mut closed_by_stale = false;
+            if let Some(stale) = pred.filter(|&k| self.robots[k].stale_piece) {
+                let live = behind(&self.robots, i, false);
+                if let Some(c) = cut_by(&self.robots, i, live) {
+                    cut = Some(c);
+                    let mut k = stale;
+                    while Some(k) != live {
+                        passed.push(k);
+                        k = ring.predecessor(k);
+                    }
+                } else {
+                    closed_by_stale = !self.robots[i].path.is_empty();
+                }
+            }
+            self.robots[i].closed = cut.is_some() || closed_by_stale;
             cuts.push((i, cut));
+        }
+        for k in passed {
+            self.robots[k].drop_piece();
+            if let Some(entry) = cuts.iter_mut().find(|(i, _)| *i == k) {
+                entry.1 = None;
+            }
         }
         cuts
     }
