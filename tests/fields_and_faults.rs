@@ -112,6 +112,32 @@ fn a_gps_outage_with_crossing_samples_takes_the_boat_out_and_back() {
     assert!(mean < 0.095 && max < 0.21, "δ mean {mean:.4}, max {max:.4}");
 }
 
+/// A boat without a fix cannot measure its speed. Its speed loop once held the last
+/// estimate, one noisy sample: over a 120-s outage boat 2 crept at 0.37 m/s, was
+/// lapped by its neighbours, and came back out of its place in the ring (δ mean
+/// 110 %, label error 10.9 m). Without a fix the loop holds the feed-forward.
+#[test]
+fn a_boat_without_a_fix_keeps_its_cruise_speed() {
+    use boundary_fleet::scenario::GpsOutageFault;
+    use boundary_fleet::simulation::Simulation;
+    let mut s = common::scenario("paper-analytic-boats");
+    s.duration = 700.0;
+    s.faults.gps_outage = vec![GpsOutageFault { robot: 2, at: 250.0, duration: 120.0 }];
+    let mut sim = Simulation::new(&s).unwrap();
+    sim.advance(270.0).unwrap();
+    let mut speeds = Vec::new();
+    while sim.time() < 365.0 {
+        sim.advance(1.0).unwrap();
+        speeds.push(sim.true_state(2).velocity.length());
+    }
+    let mean = speeds.iter().sum::<f64>() / speeds.len() as f64;
+    let cruise = s.fleet.speed;
+    assert!((mean / cruise - 1.0).abs() < 0.1, "mean speed {mean:.3} m/s without a fix, cruise {cruise}");
+    let out = sim.finish().unwrap();
+    let (delta, label) = (out.summary.delta.mean.unwrap(), out.summary.label_error_m.mean.unwrap());
+    assert!(delta < 0.13 && label < 1.6, "δ mean {delta:.4}, label error mean {label:.2} m");
+}
+
 /// While a quiet boat's old piece is passed, the piecewise boundary stays closed and
 /// the others' samples keep their labels. When the piece was dropped as the boat went
 /// away, ℓ fell by a quarter (the stretch up to its last fix held by no path) and no

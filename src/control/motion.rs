@@ -65,13 +65,15 @@ pub struct MotionEstimate {
     last_heading: Option<(f64, f64)>,
     pub surge: f64,
     pub yaw_rate: f64,
+    /// The last reading had no fix: `surge` is the last one measured, not the boat's now.
+    pub fix_lost: bool,
 }
 
 impl MotionEstimate {
     /// `fix_noise`: the receiver's stated standard deviation of a fix, m.
     pub fn new(fix_noise: f64) -> Self {
         let sigma = fix_noise.max(MIN_FIX_NOISE);
-        Self { fix_variance: sigma * sigma, filter: None, last_heading: None, surge: 0.0, yaw_rate: 0.0 }
+        Self { fix_variance: sigma * sigma, filter: None, last_heading: None, surge: 0.0, yaw_rate: 0.0, fix_lost: false }
     }
 
     /// Update from one reading.
@@ -84,6 +86,7 @@ impl MotionEstimate {
             }
         }
         self.last_heading = Some((r.t, r.heading));
+        self.fix_lost = r.fix.is_none();
         let Some(fix) = r.fix else { return };
         let var = self.fix_variance;
         let (t0, axes) =
@@ -170,6 +173,7 @@ mod tests {
             m.update(&Reading { t, inside: false, fix: None, heading: 0.0, current: None });
         }
         assert!((m.surge - 2.0).abs() < 1e-6, "no fix, no change: {}", m.surge);
+        assert!(m.fix_lost, "and it says so");
         // After 5 s without fixes the boat has slowed to 1 m/s; the filter follows.
         let resumed_at = 500.0 * DT;
         let x0 = 2.0 * resumed_at;
@@ -178,5 +182,6 @@ mod tests {
             m.update(&reading(t, dir * (x0 + (t - resumed_at)), 0.0));
         }
         assert!((m.surge - 1.0).abs() < 0.02, "{}", m.surge);
+        assert!(!m.fix_lost);
     }
 }
