@@ -138,6 +138,41 @@ fn a_boat_without_a_fix_keeps_its_cruise_speed() {
     assert!(delta < 0.13 && label < 1.6, "δ mean {delta:.4}, label error mean {label:.2} m");
 }
 
+/// A quiet robot's old piece is kept only between the neighbours it went quiet
+/// between. Here its successor drops out a second after its fix is lost; kept, the
+/// piece waited on a line the new successor's path never met, and δ reached 30 %
+/// (5.6 % without keeping it).
+#[test]
+fn a_quiet_robots_piece_is_dropped_when_its_successor_drops_out() {
+    use boundary_fleet::scenario::{DropoutFault, GpsOutageFault};
+    let mut s = common::scenario("radio-ring");
+    s.seed = 0;
+    s.network.loss = 0.0;
+    s.faults.gps_outage = vec![GpsOutageFault { robot: 0, at: 180.0, duration: 30.0 }];
+    s.faults.dropout = vec![DropoutFault { robot: 1, at: 181.0 }];
+    let out = common::run_with_history(&s);
+    let (mean, max) = (out.summary.delta.mean.unwrap(), out.summary.delta.max.unwrap());
+    assert!(mean < 0.012 && max < 0.07, "δ mean {mean:.4}, max {max:.4}");
+}
+
+/// The same once the piece is held: boat 0 of five goes quiet at 300 s and away at
+/// 315 s, and its successor drops out at 318 s, while the piece is still being
+/// passed. Kept on, it waited on a line the new successor's path never met: δ mean
+/// 36.6 %, against 14.3 % (14.6 % when pieces were dropped at once; 6.5 % without
+/// either fault).
+#[test]
+fn a_held_piece_is_dropped_when_the_ring_is_relinked() {
+    use boundary_fleet::scenario::{DropoutFault, GpsOutageFault};
+    let mut s = common::scenario("paper-analytic-boats");
+    s.fleet.robots = 5;
+    s.duration = 600.0;
+    s.faults.gps_outage = vec![GpsOutageFault { robot: 0, at: 300.0, duration: 60.0 }];
+    s.faults.dropout = vec![DropoutFault { robot: 1, at: 318.0 }];
+    let out = common::run_with_history(&s);
+    let mean = out.summary.delta.mean.unwrap();
+    assert!(mean < 0.17, "δ mean {mean:.4}");
+}
+
 /// While a quiet boat's old piece is passed, the piecewise boundary stays closed and
 /// the others' samples keep their labels. When the piece was dropped as the boat went
 /// away, ℓ fell by a quarter (the stretch up to its last fix held by no path) and no

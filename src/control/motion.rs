@@ -73,7 +73,14 @@ impl MotionEstimate {
     /// `fix_noise`: the receiver's stated standard deviation of a fix, m.
     pub fn new(fix_noise: f64) -> Self {
         let sigma = fix_noise.max(MIN_FIX_NOISE);
-        Self { fix_variance: sigma * sigma, filter: None, last_heading: None, surge: 0.0, yaw_rate: 0.0, fix_lost: false }
+        Self {
+            fix_variance: sigma * sigma,
+            filter: None,
+            last_heading: None,
+            surge: 0.0,
+            yaw_rate: 0.0,
+            fix_lost: false,
+        }
     }
 
     /// Update from one reading.

@@ -91,6 +91,8 @@ struct RobotSampler {
     /// its predecessor goes on cutting it, and its last line its successor's path,
     /// until the predecessor passes its end.
     stale_piece: bool,
+    /// Whose line cut this path last.
+    cut_by: Option<usize>,
 }
 
 impl RobotSampler {
@@ -139,6 +141,7 @@ impl CooperativeSampler {
             closed: false,
             away: false,
             stale_piece: false,
+            cut_by: None,
         };
         Self {
             robots: vec![r; robots],
@@ -261,7 +264,8 @@ impl CooperativeSampler {
             return self.step_alone(&members, &new_points, events);
         }
         if enclosed {
-            self.mark_quiet_away(now, &members);
+            self.drop_stale_pieces_on_relink(&members);
+            self.mark_quiet_away(now, &members, ring);
         }
         let cuts = self.find_cuts(&members, ring, enclosed);
 
@@ -336,16 +340,30 @@ impl CooperativeSampler {
     /// that the stretch stays covered: dropped at once, it left ℓ a quarter short of
     /// the loop, and no sample was labelled until the predecessor reached the
     /// successor's path (25–40 s of a 3-boat fleet; δ up to 36 %).
-    fn mark_quiet_away(&mut self, now: f64, members: &[usize]) {
+    /// The piece is kept only if its successor's path was last cut by its line, so
+    /// that the two meet there (after a dropout they need not).
+    fn mark_quiet_away(&mut self, now: f64, members: &[usize], ring: &RingNetwork) {
         let Some(gap) = self.max_gap else { return };
         for &i in members {
+            let meets_successor = self.robots[ring.successor(i)].cut_by == Some(i);
             let r = &mut self.robots[i];
             if !r.away && r.latest.is_none_or(|o| now - o.t > gap) {
                 r.away = true;
-                r.stale_piece = r.latest.is_some() && !r.path.is_empty();
+                r.stale_piece = meets_successor && !r.path.is_empty();
                 if !r.stale_piece {
                     r.drop_piece();
                 }
+            }
+        }
+    }
+
+    /// A stale piece is held between the neighbours the boat had when it went quiet:
+    /// once the ring is re-linked (a dropout), its new successor's path never met
+    /// its last line, so the pieces are dropped.
+    fn drop_stale_pieces_on_relink(&mut self, members: &[usize]) {
+        if self.last_layout.as_ref().is_some_and(|(before, _)| before != members) {
+            for r in self.robots.iter_mut().filter(|r| r.stale_piece) {
+                r.drop_piece();
             }
         }
     }
@@ -379,12 +397,14 @@ impl CooperativeSampler {
         for &i in members {
             let pred = behind(&self.robots, i, true);
             let mut cut = cut_by(&self.robots, i, pred);
+            let mut cutter = pred;
             // A stale line stays where it is: the path, cut there once, starts on it.
             let mut closed_by_stale = false;
             if let Some(stale) = pred.filter(|&k| self.robots[k].stale_piece) {
                 let live = behind(&self.robots, i, false);
                 if let Some(c) = cut_by(&self.robots, i, live) {
                     cut = Some(c);
+                    cutter = live;
                     let mut k = stale;
                     while Some(k) != live {
                         passed.push(k);
@@ -395,6 +415,9 @@ impl CooperativeSampler {
                 }
             }
             self.robots[i].closed = cut.is_some() || closed_by_stale;
+            if cut.is_some() {
+                self.robots[i].cut_by = cutter;
+            }
             cuts.push((i, cut));
         }
         for k in passed {
