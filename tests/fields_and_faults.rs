@@ -16,6 +16,22 @@ fn advected_dye_with_budget(budget: i64) -> boundary_fleet::scenario::Scenario {
     s
 }
 
+/// Shipped scenario `name`, `duration` s long, with one GPS outage: `robot`'s fix
+/// lost for `outage` s from `at`.
+fn with_gps_outage(
+    name: &str,
+    duration: f64,
+    robot: i64,
+    at: f64,
+    outage: f64,
+) -> boundary_fleet::scenario::Scenario {
+    use boundary_fleet::scenario::GpsOutageFault;
+    let mut s = common::scenario(name);
+    s.duration = duration;
+    s.faults.gps_outage = vec![GpsOutageFault { robot, at, duration: outage }];
+    s
+}
+
 #[test]
 fn shipped_recording_is_the_documented_synthetic_one() {
     let shipped = std::fs::read_to_string(common::repo().join("assets/recorded-dye.csv")).unwrap();
@@ -96,11 +112,8 @@ fn a_gps_outage_leaves_the_labels_and_the_estimate_intact() {
 /// it, and the others' samples go on being labelled: 8.9 % and 18.5 %.
 #[test]
 fn a_gps_outage_with_crossing_samples_takes_the_boat_out_and_back() {
-    use boundary_fleet::scenario::GpsOutageFault;
     use boundary_fleet::simulation::Simulation;
-    let mut s = common::scenario("paper-analytic-boats");
-    s.duration = 700.0;
-    s.faults.gps_outage = vec![GpsOutageFault { robot: 1, at: 500.0, duration: 60.0 }];
+    let s = with_gps_outage("paper-analytic-boats", 700.0, 1, 500.0, 60.0);
     let mut sim = Simulation::new(&s).unwrap();
     sim.advance(540.0).unwrap();
     assert!(sim.sampler().is_away(1), "robot 1 quiet for 40 s");
@@ -118,11 +131,8 @@ fn a_gps_outage_with_crossing_samples_takes_the_boat_out_and_back() {
 /// 110 %, label error 10.9 m). Without a fix the loop holds the feed-forward.
 #[test]
 fn a_boat_without_a_fix_keeps_its_cruise_speed() {
-    use boundary_fleet::scenario::GpsOutageFault;
     use boundary_fleet::simulation::Simulation;
-    let mut s = common::scenario("paper-analytic-boats");
-    s.duration = 700.0;
-    s.faults.gps_outage = vec![GpsOutageFault { robot: 2, at: 250.0, duration: 120.0 }];
+    let s = with_gps_outage("paper-analytic-boats", 700.0, 2, 250.0, 120.0);
     let mut sim = Simulation::new(&s).unwrap();
     sim.advance(270.0).unwrap();
     let mut speeds = Vec::new();
@@ -144,11 +154,10 @@ fn a_boat_without_a_fix_keeps_its_cruise_speed() {
 /// (5.6 % without keeping it).
 #[test]
 fn a_quiet_robots_piece_is_dropped_when_its_successor_drops_out() {
-    use boundary_fleet::scenario::{DropoutFault, GpsOutageFault};
-    let mut s = common::scenario("radio-ring");
+    use boundary_fleet::scenario::DropoutFault;
+    let mut s = with_gps_outage("radio-ring", 420.0, 0, 180.0, 30.0);
     s.seed = 0;
     s.network.loss = 0.0;
-    s.faults.gps_outage = vec![GpsOutageFault { robot: 0, at: 180.0, duration: 30.0 }];
     s.faults.dropout = vec![DropoutFault { robot: 1, at: 181.0 }];
     let out = common::run_with_history(&s);
     let (mean, max) = (out.summary.delta.mean.unwrap(), out.summary.delta.max.unwrap());
@@ -162,11 +171,9 @@ fn a_quiet_robots_piece_is_dropped_when_its_successor_drops_out() {
 /// either fault).
 #[test]
 fn a_held_piece_is_dropped_when_the_ring_is_relinked() {
-    use boundary_fleet::scenario::{DropoutFault, GpsOutageFault};
-    let mut s = common::scenario("paper-analytic-boats");
+    use boundary_fleet::scenario::DropoutFault;
+    let mut s = with_gps_outage("paper-analytic-boats", 600.0, 0, 300.0, 60.0);
     s.fleet.robots = 5;
-    s.duration = 600.0;
-    s.faults.gps_outage = vec![GpsOutageFault { robot: 0, at: 300.0, duration: 60.0 }];
     s.faults.dropout = vec![DropoutFault { robot: 1, at: 318.0 }];
     let out = common::run_with_history(&s);
     let mean = out.summary.delta.mean.unwrap();
@@ -179,11 +186,8 @@ fn a_held_piece_is_dropped_when_the_ring_is_relinked() {
 /// sample was labelled for 40 s, until its predecessor reached its successor's path.
 #[test]
 fn a_quiet_boats_old_piece_holds_its_stretch_until_it_is_passed() {
-    use boundary_fleet::scenario::GpsOutageFault;
     use boundary_fleet::simulation::Simulation;
-    let mut s = common::scenario("paper-analytic-boats");
-    s.duration = 600.0;
-    s.faults.gps_outage = vec![GpsOutageFault { robot: 1, at: 500.0, duration: 60.0 }];
+    let s = with_gps_outage("paper-analytic-boats", 600.0, 1, 500.0, 60.0);
     let mut sim = Simulation::new(&s).unwrap();
     sim.advance(499.0).unwrap();
     let before = sim.sampler().total_length();
