@@ -345,14 +345,16 @@ impl CooperativeSampler {
     fn mark_quiet_away(&mut self, now: f64, members: &[usize], ring: &RingNetwork) {
         let Some(gap) = self.max_gap else { return };
         for &i in members {
-            let meets_successor = self.robots[ring.successor(i)].cut_by == Some(i);
+            let r = &self.robots[i];
+            if r.away || r.latest.is_some_and(|o| now - o.t <= gap) {
+                continue;
+            }
+            let keep = self.robots[ring.successor(i)].cut_by == Some(i) && !r.path.is_empty();
             let r = &mut self.robots[i];
-            if !r.away && r.latest.is_none_or(|o| now - o.t > gap) {
-                r.away = true;
-                r.stale_piece = meets_successor && !r.path.is_empty();
-                if !r.stale_piece {
-                    r.drop_piece();
-                }
+            r.away = true;
+            r.stale_piece = keep;
+            if !keep {
+                r.drop_piece();
             }
         }
     }
@@ -386,7 +388,7 @@ impl CooperativeSampler {
             }
             (pred != i).then_some(pred)
         };
-        let cut_by = |robots: &[RobotSampler], i: usize, pred: Option<usize>| {
+        let cut_by_line_of = |robots: &[RobotSampler], i: usize, pred: Option<usize>| {
             pred.and_then(|k| robots[k].latest).and_then(|z| {
                 let now = drifting.then_some(z.t);
                 find_cut_drifting(&robots[i].path, z.p, z.zdot, self.cut_radius, now)
@@ -396,13 +398,13 @@ impl CooperativeSampler {
         let mut passed: Vec<usize> = Vec::new();
         for &i in members {
             let pred = behind(&self.robots, i, true);
-            let mut cut = cut_by(&self.robots, i, pred);
+            let mut cut = cut_by_line_of(&self.robots, i, pred);
             let mut cutter = pred;
             // A stale line stays where it is: the path, cut there once, starts on it.
             let mut closed_by_stale = false;
             if let Some(stale) = pred.filter(|&k| self.robots[k].stale_piece) {
                 let live = behind(&self.robots, i, false);
-                if let Some(c) = cut_by(&self.robots, i, live) {
+                if let Some(c) = cut_by_line_of(&self.robots, i, live) {
                     cut = Some(c);
                     cutter = live;
                     let mut k = stale;

@@ -274,12 +274,13 @@ impl EstimationStage {
         ring.members().iter().map(|&i| self.estimator.window(i).len()).sum()
     }
 
-    /// The tick's polygon baseline, once the boundary is enclosed and, like the
-    /// paper's comparison, the windows are full. It reads only the samples, so it
-    /// is made before [`Self::update`] and scored while the estimate is made.
-    pub fn update_baseline(&mut self, perimeter: Option<f64>, ring: &RingNetwork) {
+    /// The tick's polygon baseline, if `due`: once the boundary is enclosed and, like
+    /// the paper's comparison, the windows are full (as the tick found them). It reads
+    /// only the samples, so it is made before [`Self::update`] and scored while the
+    /// estimate is made.
+    pub fn update_baseline(&mut self, due: bool, ring: &RingNetwork) {
         self.baseline = None;
-        if perimeter.is_some() && !ring.members().is_empty() && self.windows_full(ring) {
+        if due && !ring.members().is_empty() {
             let base = last_lap_polygon(self.estimator.samples(ring));
             self.baseline = (base.len() >= 3).then_some(base);
         }

@@ -392,7 +392,7 @@ impl Simulation {
         let start = self.times.charge(Stage::Metrics, start);
         // The truth, and the baseline against it, are scored on the other core while
         // the estimate is made.
-        self.estimation.update_baseline(perimeter, &self.ring);
+        self.estimation.update_baseline(enclosed && windows_full, &self.ring);
         let baseline = self.estimation.baseline().map(<[DVec2]>::to_vec);
         let (tick, metrics, estimation, ring) =
             (self.ticks, &self.metrics, &mut self.estimation, &mut self.ring);
