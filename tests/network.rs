@@ -287,6 +287,31 @@ fn every_corner_of_the_fault_matrix_ends_with_a_valid_recording() {
     assert!(out.summary.delta.max.unwrap() < 1.0, "δ max {:?}", out.summary.delta.max);
 }
 
+/// The README matrix's worst run: three dropouts and half the copies lost leave two
+/// robots with 160 samples, whose degree-2 fit was barely pinned down (band σ up to
+/// 8.5 % of ℓ, under the 10 % that withholds it) and scored δ 117–145 % for four
+/// ticks. The full model now falls back to the degree whose band is narrowest.
+#[test]
+fn a_barely_pinned_full_model_falls_back_to_a_lower_degree() {
+    use boundary_fleet::scenario::DropoutFault;
+    let mut s = common::scenario("radio-ring");
+    s.faults.dropout = [(1, 118.1), (2, 234.0), (3, 191.4)]
+        .into_iter()
+        .map(|(robot, at)| DropoutFault { robot, at })
+        .collect();
+    s.network.loss = 0.5;
+    s.seed = 0;
+    let out = common::run_with_history(&s);
+    let n = s.estimator.poly as usize;
+    let fallbacks =
+        out.history.iter().filter(|r| r.delta.is_some() && r.degree.is_some_and(|d| d < n)).count();
+    assert!(fallbacks > 0, "no full-model tick fell back to a lower degree");
+    let (mean, max) = (out.summary.delta.mean.unwrap(), out.summary.delta.max.unwrap());
+    println!("δ mean {mean:.4}, max {max:.4}; {fallbacks} ticks fell back");
+    assert!(max < 0.4, "δ max {max:.4} (1.45 before the fallback)");
+    assert!(mean < 0.038, "δ mean {mean:.4} (0.0426 before the fallback)");
+}
+
 #[test]
 fn a_requester_gives_up_on_a_lost_pass_only_after_its_timeout() {
     // Behind the 40-s outage, passes are dropped at their first copy (no resends,

@@ -8,7 +8,8 @@
 //! boundary once. Until every window is full, the time degree is lowered to what
 //! the data support: degree N′ needs N′ + 1 laps of the boundary, and for N′ ≥ 1
 //! windows N′ / (N + 1) full (a time slope needs time to show). The full model
-//! (degree N) takes over once every window is full.
+//! (degree N) takes over once every window is full; where its band says the data
+//! barely pin it down (few robots left), the narrowest-band lower degree stands in.
 //!
 //! On a real network ([`crate::comms`]) a fusion pass takes time to come home,
 //! and may not. The estimate at a tick is then the fit of the newest pass that has
@@ -40,6 +41,12 @@ pub const BAND_POINTS: usize = 160;
 const F32_MIN_PIVOT_RATIO: f64 = 1e-6;
 /// Widest band σ, as a share of the boundary's length, of an estimate that is made.
 pub const MAX_BAND_SHARE: f64 = 0.1;
+/// Widest band σ, as a share of the boundary's length, at which a full model's fit
+/// is kept; above it the narrowest of the lower degrees (healthy runs stay under
+/// 0.04; a fit of two robots' 160 samples reached 0.085 at δ 145 %).
+const FALLBACK_BAND_SHARE: f64 = 0.04;
+/// Points at which a fit's band is probed to choose its degree.
+const PROBES: usize = 32;
 /// Points of the curves the dynamics model's rolling-origin check compares: it only
 /// ranks two methods, so a coarser δ (a third of the cost) does.
 const SCORE_POINTS: usize = 64;
@@ -167,8 +174,8 @@ pub struct EstimationStage {
     window_span: f64,
     current: Option<Estimate>,
     baseline: Option<Vec<DVec2>>,
-    /// Time degree of the last fit the forecast saw.
-    last_degree: Option<usize>,
+    /// Time degree of the last fit the forecast saw, and whether it was the full model's.
+    last_degree: Option<(usize, bool)>,
     /// Whether the learned motion restarts when the fit's degree changes.
     restart_on_degree: bool,
     /// Per robot, its current meter's recent readings (`forecast_model = "advect"`).
@@ -326,12 +333,16 @@ impl EstimationStage {
             e.forecast_band = e.widened(&e.band, spread);
         }
         if let Some(d) = &mut self.dynamics {
-            // The early fits of lowered degree jump when the degree changes.
+            // The early fits of lowered degree jump when the degree changes. A full
+            // model's brief fallback (see `solve_pass`) fits the same data, and a
+            // restart would leave the motion a short history for the next horizons.
             if let Some(e) = &self.current {
-                if self.restart_on_degree && self.last_degree.is_some_and(|g| g != e.degree) {
+                let fallback = self.last_degree.is_some_and(|(_, full)| full) && e.full_model;
+                if self.restart_on_degree && !fallback && self.last_degree.is_some_and(|(g, _)| g != e.degree)
+                {
                     d.restart();
                 }
-                self.last_degree = Some(e.degree);
+                self.last_degree = Some((e.degree, e.full_model));
             }
             let b = self.current.as_ref().map(|e| e.fit.coefficients_at(e.at));
             // Forecasts are judged as curves, by δ against the fit at their time.
@@ -478,6 +489,13 @@ impl EstimationStage {
         if pass.full {
             let fit = self.estimator.solve(pair, n).ok()?;
             let scatter = fit.normal_scatter(self.estimator.samples(ring));
+            // Few robots left with their share of the window can leave degree N
+            // barely pinned down: then the degree whose band is narrowest.
+            let widest =
+                fit.band_sigmas(pass.fusion.started, PROBES, scatter).into_iter().fold(0.0, f64::max);
+            if widest > FALLBACK_BAND_SHARE * pass.perimeter {
+                return self.narrowest_fit(pass.fusion.started, pair, n, ring);
+            }
             return Some((fit, n, scatter));
         }
         if pass.perimeter.is_nan() || pass.perimeter <= 0.0 {
@@ -512,7 +530,6 @@ impl EstimationStage {
         highest: usize,
         ring: &RingNetwork,
     ) -> Option<(CurveFit, usize, f64)> {
-        const PROBES: usize = 32;
         (0..=highest)
             .filter_map(|d| {
                 let fit = self.estimator.solve(pair, d).ok()?;
