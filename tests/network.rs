@@ -287,12 +287,13 @@ fn every_corner_of_the_fault_matrix_ends_with_a_valid_recording() {
     assert!(out.summary.delta.max.unwrap() < 1.0, "δ max {:?}", out.summary.delta.max);
 }
 
-/// The README matrix's worst run: three dropouts and half the copies lost leave two
-/// robots with 160 samples, whose degree-2 fit was barely pinned down (band σ up to
-/// 8.5 % of ℓ, under the 10 % that withholds it) and scored δ 117–145 % for four
-/// ticks. The full model now falls back to the degree whose band is narrowest.
+/// The README matrix's worst runs: three dropouts and half the copies lost leave two
+/// robots with 160 samples, under three laps of the boundary, whose degree-2 fits
+/// scored δ up to 145 % (seed 0) and 36 % (seed 1). A full model now needs N + 1
+/// laps, as an early one does, and falls back to the degree whose band is narrowest
+/// where its band is wide.
 #[test]
-fn a_barely_pinned_full_model_falls_back_to_a_lower_degree() {
+fn a_fleet_cut_to_two_robots_fits_the_degree_its_data_pin_down() {
     use boundary_fleet::scenario::DropoutFault;
     let mut s = common::scenario("radio-ring");
     s.faults.dropout = [(1, 118.1), (2, 234.0), (3, 191.4)]
@@ -300,16 +301,19 @@ fn a_barely_pinned_full_model_falls_back_to_a_lower_degree() {
         .map(|(robot, at)| DropoutFault { robot, at })
         .collect();
     s.network.loss = 0.5;
-    s.seed = 0;
-    let out = common::run_with_history(&s);
     let n = s.estimator.poly as usize;
-    let fallbacks =
-        out.history.iter().filter(|r| r.delta.is_some() && r.degree.is_some_and(|d| d < n)).count();
-    assert!(fallbacks > 0, "no full-model tick fell back to a lower degree");
-    let (mean, max) = (out.summary.delta.mean.unwrap(), out.summary.delta.max.unwrap());
-    println!("δ mean {mean:.4}, max {max:.4}; {fallbacks} ticks fell back");
-    assert!(max < 0.4, "δ max {max:.4} (1.45 before the fallback)");
-    assert!(mean < 0.038, "δ mean {mean:.4} (0.0426 before the fallback)");
+    // (seed, δ max and mean before)
+    for (seed, max_before, mean_before) in [(0, 1.451, 0.0426), (1, 0.360, 0.0337)] {
+        s.seed = seed;
+        let out = common::run_with_history(&s);
+        let lowered =
+            out.history.iter().filter(|r| r.delta.is_some() && r.degree.is_some_and(|d| d < n)).count();
+        let (mean, max) = (out.summary.delta.mean.unwrap(), out.summary.delta.max.unwrap());
+        println!("seed {seed}: δ mean {mean:.4}, max {max:.4}; {lowered} full-model ticks at a lower degree");
+        assert!(lowered > 0, "seed {seed}: no full-model tick at a lower degree");
+        assert!(max < 0.2, "seed {seed}: δ max {max:.4} ({max_before} before)");
+        assert!(mean < 0.031, "seed {seed}: δ mean {mean:.4} ({mean_before} before)");
+    }
 }
 
 #[test]

@@ -8,8 +8,10 @@
 //! boundary once. Until every window is full, the time degree is lowered to what
 //! the data support: degree N′ needs N′ + 1 laps of the boundary, and for N′ ≥ 1
 //! windows N′ / (N + 1) full (a time slope needs time to show). The full model
-//! (degree N) takes over once every window is full; where its band says the data
-//! barely pin it down (few robots left), the narrowest-band lower degree stands in.
+//! (degree N) takes over once every window is full. The laps still bound it (after
+//! dropouts each survivor keeps its ⌈k / n⌉, so the fleet may hold fewer than
+//! N + 1 laps), and where its band says the data barely pin it down, the lower
+//! degree whose band is narrowest stands in.
 //!
 //! On a real network ([`crate::comms`]) a fusion pass takes time to come home,
 //! and may not. The estimate at a tick is then the fit of the newest pass that has
@@ -486,11 +488,17 @@ impl EstimationStage {
         if self.wire == WireFormat::F32 && pair.info.pivot_ratio() < F32_MIN_PIVOT_RATIO {
             return None;
         }
-        if pass.full {
+        // Laps of the boundary the fused samples cover: degree N′ needs N′ + 1 of them,
+        // full windows or not (two robots left with their share of the window can hold
+        // fewer than N + 1).
+        let count = pair.info.count as f64;
+        let laps = count / (self.samples_per_metre * pass.perimeter);
+        let measured = pass.perimeter > 0.0;
+        if pass.full && !(measured && laps < (n + 1) as f64) {
             let fit = self.estimator.solve(pair, n).ok()?;
             let scatter = fit.normal_scatter(self.estimator.samples(ring));
-            // Few robots left with their share of the window can leave degree N
-            // barely pinned down: then the degree whose band is narrowest.
+            // Enough laps can still leave degree N barely pinned down (few robots, each
+            // on its own stretch of time): then the degree whose band is narrowest.
             let widest =
                 fit.band_sigmas(pass.fusion.started, PROBES, scatter).into_iter().fold(0.0, f64::max);
             if widest > FALLBACK_BAND_SHARE * pass.perimeter {
@@ -498,14 +506,12 @@ impl EstimationStage {
             }
             return Some((fit, n, scatter));
         }
-        if pass.perimeter.is_nan() || pass.perimeter <= 0.0 {
+        if !measured {
             return None;
         }
-        // Laps the fused samples cover, and the share of the window they fill.
-        let count = pair.info.count as f64;
-        let laps = count / (self.samples_per_metre * pass.perimeter);
-        let fill = count / self.window as f64;
-        let by_time = ((n + 1) as f64 * fill).floor() as usize;
+        // Before the windows are full, also the share of the window they fill.
+        let by_time =
+            if pass.full { n } else { ((n + 1) as f64 * count / self.window as f64).floor() as usize };
         let highest = (laps.floor() as usize).checked_sub(1)?.min(by_time).min(n);
         self.narrowest_fit(pass.fusion.started, pair, highest, ring)
     }
