@@ -30,7 +30,17 @@ pub struct RunOptions {
 }
 
 /// Run a scenario to the end (or until `stop` is set).
+///
+/// The run goes onto one of rayon's workers, so that each tick's joins start on
+/// its own thread and only their second half waits for the other worker. Called
+/// from outside the pool, every join first waited for a worker to wake (paper-analytic
+/// with 9 robots, recording: 13 % less wall time, with the estimate first in the
+/// tick's join; same numbers).
 pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
+    rayon::scope(|_| run_on_this_thread(s, opts))
+}
+
+fn run_on_this_thread(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
     let mut sim = Simulation::new(s)?;
     let sinks = &opts.sinks;
     if sinks.rrd.is_some() || sinks.connect.is_some() || sinks.spawn {

@@ -396,9 +396,11 @@ impl Simulation {
         let baseline = self.estimation.baseline().map(<[DVec2]>::to_vec);
         let (tick, metrics, estimation, ring) =
             (self.ticks, &self.metrics, &mut self.estimation, &mut self.ring);
-        let (truth_scores, ()) = rayon::join(
-            || metrics.score_truth(tick, &truth, baseline.as_deref()),
+        // The estimate, the longer of the two, starts at once on this thread; the
+        // truth is scored by the other worker as soon as it wakes.
+        let ((), truth_scores) = rayon::join(
             || estimation.update(t, tick, perimeter, ring),
+            || metrics.score_truth(tick, &truth, baseline.as_deref()),
         );
         let start = self.times.charge(Stage::Estimation, start);
         let input = TickInput {
