@@ -34,8 +34,9 @@ pub struct RunOptions {
 /// The run goes onto one of rayon's workers, so that each tick's joins start on
 /// its own thread and only their second half waits for the other worker. Called
 /// from outside the pool, every join first waited for a worker to wake, and its
-/// halves often ran one after the other (`paper-analytic` with 9 robots, recording:
-/// 0.87 → 0.73 s, with the estimate first in the tick's join; the same numbers).
+/// halves often ran one after the other beside the recording's threads
+/// (`paper-analytic` with 9 robots, recording: 0.87 → 0.73 s, with the estimate first
+/// in the tick's join; the same numbers).
 pub fn run(s: &Scenario, opts: &RunOptions) -> Result<RunOutput, RunError> {
     rayon::scope(|_| run_on_this_thread(s, opts))
 }

@@ -270,16 +270,20 @@ impl Simulation {
         notified
     }
 
-    /// Run whole steps for `seconds` of simulated time, or to the end.
+    /// Run whole steps for `seconds` of simulated time, or to the end. They run on
+    /// one of rayon's workers, as [`crate::runner::run`]'s do, so that each tick's
+    /// join starts on their own thread.
     pub fn advance(&mut self, seconds: f64) -> Result<(), RunError> {
         let steps = (seconds / self.clock.dt).round().max(1.0) as usize;
-        for _ in 0..steps {
-            if self.finished {
-                break;
+        rayon::scope(|_| {
+            for _ in 0..steps {
+                if self.finished {
+                    break;
+                }
+                self.step()?;
             }
-            self.step()?;
-        }
-        Ok(())
+            Ok(())
+        })
     }
 
     /// The stages that look at the world at the current step: faults, sensing,
