@@ -296,16 +296,23 @@ impl EstimationStage {
     }
 
     /// The tick's estimate, once the boundary is enclosed (with length `perimeter`
-    /// as the sampler measured it). Member `tick mod n` asks for the fit.
-    pub fn update(&mut self, t: f64, tick: usize, perimeter: Option<f64>, ring: &mut RingNetwork) {
+    /// as the sampler measured it), with `windows_full` as the tick found it. Member
+    /// `tick mod n` asks for the fit.
+    pub fn update(
+        &mut self,
+        t: f64,
+        tick: usize,
+        perimeter: Option<f64>,
+        windows_full: bool,
+        ring: &mut RingNetwork,
+    ) {
         self.current = None;
         self.withheld = None;
         let members = ring.members();
         if let (Some(perimeter), false) = (perimeter, members.is_empty()) {
             let requester = members[tick % members.len()];
-            let full = self.windows_full(ring);
             if self.pass_due(t) {
-                self.start_pass(t, requester, full, perimeter, ring);
+                self.start_pass(t, requester, windows_full, perimeter, ring);
             }
             self.current = self.fit(t, ring);
             if let (Some(b), Some(e)) = (&mut self.bias, &self.current) {

@@ -403,7 +403,7 @@ impl Simulation {
         // The estimate, the longer of the two, starts at once on this thread; the
         // truth is scored by the other worker as soon as it wakes.
         let ((), truth_scores) = rayon::join(
-            || estimation.update(t, tick, perimeter, ring),
+            || estimation.update(t, tick, perimeter, windows_full, ring),
             || metrics.score_truth(tick, &truth, baseline.as_deref()),
         );
         let start = self.times.charge(Stage::Estimation, start);
