@@ -4,7 +4,7 @@
 //! B(t) = Σₐ fₐ(t) Cₐ, so each point costs only 2(2M+1) multiply-adds.
 //! The predictive standard deviation at a point is σ √(hᵀ P⁻¹ h).
 
-use nalgebra::{Cholesky, DMatrix, DVector, DVectorView, Dyn};
+use nalgebra::{Cholesky, DMatrix, DMatrixView, DVector, Dyn};
 use rayon::prelude::*;
 
 use super::Sample;
@@ -116,8 +116,9 @@ impl CurveFit {
 
     /// σ √(hᵀP⁻¹h) at the K points s = j/K of the curve at t. With h = F g(s) for
     /// F = f(t) ⊗ I, ‖L⁻¹h‖ = ‖X g(s)‖ for X = L⁻¹F: one solve with 2M + 1
-    /// right-hand sides for the whole curve, then a D × (2M + 1) product per point,
-    /// where each point on its own costs a D × D triangular solve. (The norm of Xg,
+    /// right-hand sides for the whole curve, then one D × (2M + 1) by (2M + 1) × K
+    /// product for all the points, where each point on its own costs a D × D
+    /// triangular solve. (The norm of Xg,
     /// not gᵀXᵀXg, keeps the accuracy where the band is narrow beside wide parts.)
     pub fn predictive_sigmas(&self, t: f64, k: usize) -> Vec<f64> {
         let g_len = self.basis.fourier_len();
@@ -136,14 +137,12 @@ impl CurveFit {
                 lift
             }
         };
+        // The grid's rows are the points' g(s): as a column-major (2M + 1) × K
+        // matrix, one product gives Xg for every point at once.
         let grid = self.basis.fourier_grid(k);
-        let mut v = DVector::<f64>::zeros(whitened.nrows());
-        grid.chunks_exact(g_len)
-            .map(|g| {
-                v.gemv(1.0, &whitened, &DVectorView::from_slice(g, g_len), 0.0);
-                self.sigma * v.norm()
-            })
-            .collect()
+        let points = DMatrixView::from_slice(&grid, g_len, k);
+        let projected = whitened * points;
+        projected.column_iter().map(|v| self.sigma * v.norm()).collect()
     }
 
     /// The band's σ at the K points s = j/K of the curve at t: where the boundary

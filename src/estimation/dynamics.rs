@@ -322,7 +322,6 @@ impl CoefficientDynamics {
         if tick - first < self.min_history * self.horizon_ticks || self.history.len() < 8 {
             return None;
         }
-        let samples = MotionSamples::new(&self.history, tick, self.horizon_ticks, 1);
         if self.omega.is_none() || self.since_search >= SEARCH_EVERY {
             let stride = self.history.len().div_ceil(SEARCH_POINTS);
             let sparse = MotionSamples::new(&self.history, tick, self.horizon_ticks, stride);
@@ -330,81 +329,74 @@ impl CoefficientDynamics {
             self.since_search = 0;
         }
         self.since_search += 1;
-        samples.fit_at(self.omega?, near).map(|f| (f.forecast, f.near))
+        let u: Vec<f64> = self
+            .history
+            .iter()
+            .rev()
+            .map(|h| (h.0 as f64 - tick as f64) / self.horizon_ticks as f64)
+            .collect();
+        let design = MotionDesign::new(&u, self.omega?)?;
+        // Every tick fits the whole history, so its points are read where they lie,
+        // newest first as the search's are (no copy into series, and no residuals,
+        // which only the search needs).
+        let history = self.history.iter().rev().map(|(_, b)| b.as_slice());
+        let rhs = match design.k {
+            4 => right_hand_sides::<4>(&design.rows, history),
+            _ => right_hand_sides::<2>(&design.rows, history),
+        };
+        let (mut forecast, mut near_values) = (Vec::with_capacity(rhs.len()), Vec::with_capacity(rhs.len()));
+        let nearer = design.row_vector(near);
+        let mut r = DVector::<f64>::zeros(design.k);
+        for series in &rhs {
+            r.copy_from_slice(&series[..design.k]);
+            let c = design.solve(&r);
+            forecast.push(c.dot(&design.ahead));
+            near_values.push(c.dot(&nearer));
+        }
+        Some((pairs(&forecast), pairs(&near_values)))
     }
 }
 
-/// The history as the least squares wants it: u = (tick − now) / horizon ≤ 0, and
-/// every coefficient's series with its Parseval weight.
-struct MotionSamples {
-    u: Vec<f64>,
-    /// series[j][i]: component j (term, coordinate) at history point i.
-    series: Vec<Vec<f64>>,
-    weights: Vec<f64>,
-}
-
-struct MotionFit {
-    /// Pooled weighted residual sum of squares.
-    rss: f64,
-    /// Terms per series.
-    terms: usize,
-    forecast: Coefficients,
-    /// The same at the nearer lag asked for (`fit_at`).
-    near: Coefficients,
-}
-
-impl MotionSamples {
-    /// Every `stride`-th point of the history, the newest always included.
-    fn new(history: &VecDeque<(usize, Coefficients)>, tick: usize, horizon: usize, stride: usize) -> Self {
-        let picked: Vec<&(usize, Coefficients)> = history.iter().rev().step_by(stride.max(1)).collect();
-        let u = picked.iter().map(|h| (h.0 as f64 - tick as f64) / horizon as f64).collect();
-        let len = history[0].1.len();
-        let mut series = Vec::with_capacity(2 * len);
-        let mut weights = Vec::with_capacity(2 * len);
-        for k in 0..len {
-            for c in 0..2 {
-                series.push(picked.iter().map(|h| h.1[k][c]).collect());
-                weights.push(parseval_weight(k));
+/// Σᵢ rowᵢ yᵢ of every series (term, coordinate) of the history's coefficients,
+/// over the first `K` terms of the rows (a fixed count, so the sums vectorise).
+fn right_hand_sides<'a, const K: usize>(
+    rows: &[[f64; 4]],
+    history: impl Iterator<Item = &'a [[f64; 2]]>,
+) -> Vec<[f64; 4]> {
+    let mut rhs: Vec<[f64; 4]> = Vec::new();
+    for (row, b) in rows.iter().zip(history) {
+        rhs.resize(2 * b.len(), [0.0; 4]);
+        for (pair, coefficient) in rhs.chunks_exact_mut(2).zip(b) {
+            for (r, y) in pair.iter_mut().zip(coefficient) {
+                for a in 0..K {
+                    r[a] += row[a] * y;
+                }
             }
         }
-        Self { u, series, weights }
     }
+    rhs
+}
 
-    /// The ω (per horizon) with the least pooled residual over a history of `span`
-    /// horizons, or `None` (the trend alone) when that predicts as well once the
-    /// extra terms are paid for, by the final prediction error rss (n + k)/(n − k).
-    fn best_omega(&self, span: f64) -> Option<f64> {
-        let (lo, hi) = (std::f64::consts::PI / span, std::f64::consts::PI);
-        let n = self.u.len() as f64;
-        let fpe = |f: &MotionFit| {
-            let k = f.terms as f64;
-            if n > k { f.rss * (n + k) / (n - k) } else { f64::INFINITY }
-        };
-        let trend = self.fit(None).map_or(f64::INFINITY, |f| fpe(&f));
-        (0..OMEGA_GRID)
-            .map(|i| lo * (hi / lo).powf(i as f64 / (OMEGA_GRID - 1) as f64))
-            .filter_map(|w| self.fit(Some(w)).map(|f| (w, fpe(&f))))
-            .filter(|(_, e)| *e < trend)
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(w, _)| w)
-    }
+/// (x, y) pairs of consecutive values.
+fn pairs(v: &[f64]) -> Coefficients {
+    v.chunks(2).map(|v| [v[0], v[1]]).collect()
+}
 
-    /// Least squares of every series on [1, u] or [1, u, cos ωu, sin ωu], each
-    /// evaluated at u = 1 (one horizon ahead).
-    fn fit(&self, omega: Option<f64>) -> Option<MotionFit> {
-        self.fit_at(omega, 1.0)
-    }
+/// The least squares on [1, u] or [1, u, cos ωu, sin ωu] over given times u: the
+/// rows, the factor of their normal matrix and the row one horizon ahead.
+struct MotionDesign {
+    omega: Option<f64>,
+    /// Terms per series: 2 or 4.
+    k: usize,
+    rows: Vec<[f64; 4]>,
+    normal: Cholesky<f64, nalgebra::Dyn>,
+    ahead: DVector<f64>,
+}
 
-    /// [`Self::fit`], also evaluated at u = `near`.
-    fn fit_at(&self, omega: Option<f64>, near: f64) -> Option<MotionFit> {
+impl MotionDesign {
+    fn new(u: &[f64], omega: Option<f64>) -> Option<Self> {
         let k = if omega.is_some() { 4 } else { 2 };
-        let row = |u: f64| -> [f64; 4] {
-            match omega {
-                None => [1.0, u, 0.0, 0.0],
-                Some(w) => [1.0, u, (w * u).cos(), (w * u).sin()],
-            }
-        };
-        let rows: Vec<[f64; 4]> = self.u.iter().map(|&u| row(u)).collect();
+        let rows: Vec<[f64; 4]> = u.iter().map(|&u| Self::row(omega, u)).collect();
         let mut g = DMatrix::<f64>::zeros(k, k);
         for r in &rows {
             for a in 0..k {
@@ -419,29 +411,110 @@ impl MotionSamples {
         for a in 0..k {
             g[(a, a)] += ridge;
         }
-        let ch = Cholesky::new(g)?;
-        let ahead = DVector::from_column_slice(&row(1.0)[..k]);
-        let nearer = DVector::from_column_slice(&row(near)[..k]);
-        let mut near_values = Vec::with_capacity(self.series.len());
+        let normal = Cholesky::new(g)?;
+        let ahead = DVector::from_column_slice(&Self::row(omega, 1.0)[..k]);
+        Some(Self { omega, k, rows, normal, ahead })
+    }
+
+    fn row(omega: Option<f64>, u: f64) -> [f64; 4] {
+        match omega {
+            None => [1.0, u, 0.0, 0.0],
+            Some(w) => [1.0, u, (w * u).cos(), (w * u).sin()],
+        }
+    }
+
+    /// The row at u, as a vector of the fit's terms.
+    fn row_vector(&self, u: f64) -> DVector<f64> {
+        DVector::from_column_slice(&Self::row(self.omega, u)[..self.k])
+    }
+
+    /// The coefficients whose normal equations have right-hand side `r`.
+    fn solve(&self, r: &DVector<f64>) -> DVector<f64> {
+        self.normal.solve(r)
+    }
+}
+
+/// The history as the least squares wants it: u = (tick − now) / horizon ≤ 0, and
+/// every coefficient's series with its Parseval weight. The search for ω fits
+/// these many times, so they are laid out by series once.
+struct MotionSamples {
+    u: Vec<f64>,
+    /// series[j][i]: component j (term, coordinate) at history point i.
+    series: Vec<Vec<f64>>,
+    /// Σᵢ yᵢ² and the trend's right-hand side Σᵢ [1, uᵢ] yᵢ of each series, which
+    /// no ω changes.
+    squares: Vec<f64>,
+    trend_rhs: Vec<[f64; 2]>,
+    weights: Vec<f64>,
+}
+
+impl MotionSamples {
+    /// Every `stride`-th point of the history, the newest always included.
+    fn new(history: &VecDeque<(usize, Coefficients)>, tick: usize, horizon: usize, stride: usize) -> Self {
+        let picked: Vec<&(usize, Coefficients)> = history.iter().rev().step_by(stride.max(1)).collect();
+        let u: Vec<f64> = picked.iter().map(|h| (h.0 as f64 - tick as f64) / horizon as f64).collect();
+        let len = history[0].1.len();
+        let mut series: Vec<Vec<f64>> = Vec::with_capacity(2 * len);
+        let mut weights = Vec::with_capacity(2 * len);
+        for k in 0..len {
+            for c in 0..2 {
+                series.push(picked.iter().map(|h| h.1[k][c]).collect());
+                weights.push(parseval_weight(k));
+            }
+        }
+        let squares = series.iter().map(|y| y.iter().map(|v| v * v).sum()).collect();
+        let trend_rhs = series
+            .iter()
+            .map(|y| u.iter().zip(y).fold([0.0, 0.0], |[one, slope], (ui, yi)| [one + yi, slope + ui * yi]))
+            .collect();
+        Self { u, series, squares, trend_rhs, weights }
+    }
+
+    /// The ω (per horizon) with the least pooled residual over a history of `span`
+    /// horizons, or `None` (the trend alone) when that predicts as well once the
+    /// extra terms are paid for, by the final prediction error rss (n + k)/(n − k).
+    fn best_omega(&self, span: f64) -> Option<f64> {
+        let (lo, hi) = (std::f64::consts::PI / span, std::f64::consts::PI);
+        let n = self.u.len() as f64;
+        let fpe = |(rss, k): (f64, usize)| {
+            let k = k as f64;
+            if n > k { rss * (n + k) / (n - k) } else { f64::INFINITY }
+        };
+        let trend = self.residual(None).map_or(f64::INFINITY, fpe);
+        (0..OMEGA_GRID)
+            .map(|i| lo * (hi / lo).powf(i as f64 / (OMEGA_GRID - 1) as f64))
+            .filter_map(|w| self.residual(Some(w)).map(|f| (w, fpe(f))))
+            .filter(|(_, e)| *e < trend)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(w, _)| w)
+    }
+
+    /// The pooled weighted residual sum of squares of every series fitted on
+    /// [1, u] or [1, u, cos ωu, sin ωu], and the terms per series.
+    fn residual(&self, omega: Option<f64>) -> Option<(f64, usize)> {
+        let design = MotionDesign::new(&self.u, omega)?;
+        let k = design.k;
         let (mut r, mut c) = (DVector::<f64>::zeros(k), DVector::<f64>::zeros(k));
         let mut rss = 0.0;
-        let mut values = Vec::with_capacity(self.series.len());
-        for (y, w) in self.series.iter().zip(&self.weights) {
-            r.fill(0.0);
-            for (ri, yi) in rows.iter().zip(y) {
-                for a in 0..k {
-                    r[a] += ri[a] * yi;
+        for (((y, w), yy), trend) in
+            self.series.iter().zip(&self.weights).zip(&self.squares).zip(&self.trend_rhs)
+        {
+            // The trend's two sums are the same for every ω; only the oscillation's are summed here.
+            r[0] = trend[0];
+            r[1] = trend[1];
+            if k == 4 {
+                let (mut cos, mut sin) = (0.0, 0.0);
+                for (ri, yi) in design.rows.iter().zip(y) {
+                    cos += ri[2] * yi;
+                    sin += ri[3] * yi;
                 }
+                (r[2], r[3]) = (cos, sin);
             }
             c.copy_from(&r);
-            ch.solve_mut(&mut c);
-            let yy: f64 = y.iter().map(|v| v * v).sum();
+            design.normal.solve_mut(&mut c);
             rss += w * (yy - c.dot(&r)).max(0.0);
-            values.push(c.dot(&ahead));
-            near_values.push(c.dot(&nearer));
         }
-        let pairs = |v: &[f64]| v.chunks(2).map(|v| [v[0], v[1]]).collect();
-        Some(MotionFit { rss, terms: k, forecast: pairs(&values), near: pairs(&near_values) })
+        Some((rss, k))
     }
 }
 
