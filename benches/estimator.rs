@@ -1,8 +1,9 @@
-//! Estimator throughput: RLS updates, a batch fit, curve evaluation, δ (by the
-//! star-shaped sum and by the clipper).
+//! Estimator throughput: RLS updates, a batch fit, curve evaluation, the learned
+//! motion's forecast, δ (by the star-shaped sum and by the clipper).
 
 use std::f64::consts::TAU;
 
+use boundary_fleet::estimation::dynamics::{CoefficientDynamics, curve_distance_sq};
 use boundary_fleet::estimation::rls::Rls;
 use boundary_fleet::estimation::{Basis, Sample, TimeScaling, batch};
 use boundary_fleet::geometry::DVec2;
@@ -59,6 +60,33 @@ fn bench(c: &mut Criterion) {
     g.bench_function("evaluate 400 points", |b| b.iter(|| fit.curve(black_box(300.0), 400)));
     g.bench_function("evaluate 400 points with sigma", |b| {
         b.iter(|| fit.curve_with_sigma(black_box(300.0), 400))
+    });
+    g.finish();
+
+    // The learned motion as paper-analytic runs it: M = 10 (21 terms), a 60-tick
+    // horizon, so a history of 360 fits, and a breathing ellipse to learn.
+    let coefficients = |tick: usize| -> Vec<[f64; 2]> {
+        let mut b = vec![[0.0; 2]; 21];
+        let t = tick as f64 * 0.5;
+        b[11][0] = 50.0 * (2.0 + 0.5 * (0.03 * t).sin());
+        b[1][1] = 50.0;
+        b[3][0] = 2.0 * (0.01 * t).cos();
+        b
+    };
+    let score = |f: &[[f64; 2]], b: &[[f64; 2]]| curve_distance_sq(f, b);
+    let mut dynamics = CoefficientDynamics::new(60);
+    let mut tick = 0;
+    while tick < 400 {
+        dynamics.observe(tick, Some(&coefficients(tick)), score);
+        tick += 1;
+    }
+    let mut g = c.benchmark_group("motion");
+    g.throughput(Throughput::Elements(1));
+    g.bench_function("observe and forecast, 360-fit history, M=10", |b| {
+        b.iter(|| {
+            tick += 1;
+            dynamics.observe(tick, Some(black_box(&coefficients(tick))), score)
+        })
     });
     g.finish();
 
