@@ -718,6 +718,62 @@ mod tests {
     }
 
     #[test]
+    fn the_learned_forecast_is_the_least_squares_fit_of_each_coefficient() {
+        // Coefficients that wander (a trend, an oscillation and a pseudo-random
+        // jitter each): the forecast must be every series' own least-squares fit on
+        // [1, u, cos ωu, sin ωu] (or [1, u]) at u = 1, for the ω the search chose,
+        // here solved independently by SVD of the design matrix.
+        let (horizon, ticks) = (10, 75);
+        let mut rng = 99u64;
+        let mut jitter = || {
+            rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (rng >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let history: Vec<Coefficients> = (0..ticks)
+            .map(|k| {
+                let t = k as f64;
+                let mut b = circle(2.0 + 0.05 * t, 30.0 + 4.0 * (0.2 * t).sin());
+                for c in b.iter_mut().flatten() {
+                    *c += 0.3 * jitter();
+                }
+                in_standard_phase(&b)
+            })
+            .collect();
+        let mut d = CoefficientDynamics::new(horizon);
+        for (k, b) in history.iter().enumerate().take(ticks - 1) {
+            d.observe(k, Some(b), curve_distance_sq);
+        }
+        let tick = ticks - 1;
+        d.history.push_back((tick, history[tick].clone()));
+        let (forecast, near) = d.learned_forecast(tick, 0.5).expect("history long enough");
+        let omega = d.omega.expect("searched");
+        let kept: Vec<usize> = d.history.iter().map(|h| h.0).collect();
+        let row = |u: f64| match omega {
+            Some(w) => vec![1.0, u, (w * u).cos(), (w * u).sin()],
+            None => vec![1.0, u],
+        };
+        let u_of = |k: usize| (k as f64 - tick as f64) / horizon as f64;
+        let design = DMatrix::from_fn(kept.len(), row(0.0).len(), |i, j| row(u_of(kept[i]))[j]);
+        let svd = design.clone().svd(true, true);
+        for (term, (f, n)) in forecast.iter().zip(&near).enumerate() {
+            for c in 0..2 {
+                let y = DVector::from_iterator(kept.len(), kept.iter().map(|&k| history[k][term][c]));
+                let coef = svd.solve(&y, 1e-12).unwrap();
+                let at = |u: f64| DVector::from_vec(row(u)).dot(&coef);
+                let scale = y.amax().max(1.0);
+                assert!((f[c] - at(1.0)).abs() < 1e-6 * scale, "term {term}.{c}: {} vs {}", f[c], at(1.0));
+                assert!(
+                    (n[c] - at(0.5)).abs() < 1e-6 * scale,
+                    "term {term}.{c} near: {} vs {}",
+                    n[c],
+                    at(0.5)
+                );
+            }
+        }
+        assert!(omega.is_some(), "the oscillation is found");
+    }
+
+    #[test]
     fn moving_the_origin_of_s_does_not_change_the_standard_phase() {
         use crate::estimation::basis::{Basis, TimeScaling};
         use crate::estimation::curve::fourier_curve;
