@@ -339,10 +339,11 @@ impl CoefficientDynamics {
         // Every tick fits the whole history, so its points are read where they lie,
         // newest first as the search's are (no copy into series, and no residuals,
         // which only the search needs).
+        let terms = self.history[0].1.len();
         let history = self.history.iter().rev().map(|(_, b)| b.as_slice());
         let rhs = match design.k {
-            4 => right_hand_sides::<4>(&design.rows, history),
-            _ => right_hand_sides::<2>(&design.rows, history),
+            4 => right_hand_sides::<4>(&design.rows, terms, history),
+            _ => right_hand_sides::<2>(&design.rows, terms, history),
         };
         let (mut forecast, mut near_values) = (Vec::with_capacity(rhs.len()), Vec::with_capacity(rhs.len()));
         let nearer = design.row_vector(near);
@@ -361,11 +362,11 @@ impl CoefficientDynamics {
 /// over the first `K` terms of the rows (a fixed count, so the sums vectorise).
 fn right_hand_sides<'a, const K: usize>(
     rows: &[[f64; 4]],
+    terms: usize,
     history: impl Iterator<Item = &'a [[f64; 2]]>,
 ) -> Vec<[f64; 4]> {
-    let mut rhs: Vec<[f64; 4]> = Vec::new();
+    let mut rhs = vec![[0.0; 4]; 2 * terms];
     for (row, b) in rows.iter().zip(history) {
-        rhs.resize(2 * b.len(), [0.0; 4]);
         for (pair, coefficient) in rhs.chunks_exact_mut(2).zip(b) {
             for (r, y) in pair.iter_mut().zip(coefficient) {
                 for a in 0..K {
