@@ -3,6 +3,7 @@
 
 mod common;
 
+use boundary_fleet::runner::{self, RunOptions};
 use boundary_fleet::scenario::{LostBoat, Scenario};
 use boundary_fleet::simulation::MetricRow;
 
@@ -200,4 +201,32 @@ fn a_lost_boat_ends_the_run_unless_it_is_to_drop_out() {
     let after: Vec<f64> = after.into_iter().flatten().copied().collect();
     let worst = after.iter().copied().fold(0.0, f64::max);
     assert!(worst < 8.0, "worst tracking error of the others {worst:.2} m");
+}
+
+#[test]
+fn a_fleet_that_loses_its_spacing_for_long_says_so() {
+    // advected-dye's seed 5 run to 900 s: from about 600 s the stretched patch is too
+    // long and folded for three boats to keep evenly spread (README, "advected-dye's
+    // window, and long runs"), and δ reaches 138 %. Measured: the spacing lost from
+    // 627 s to the end. The shipped run, and seed 4 to 900 s, keep it.
+    let mut long = common::scenario("advected-dye");
+    (long.seed, long.duration) = (5, 900.0);
+    let out = runner::run(&long, &RunOptions::default()).unwrap();
+    let lost: Vec<&String> = out.warnings.iter().filter(|w| w.contains("lost their even spacing")).collect();
+    assert_eq!(lost.len(), 1, "{:?}", out.warnings);
+    assert!(lost[0].contains("from 627.0 s"), "{}", lost[0]);
+    let timeline: Vec<_> = out.events.iter().filter(|e| e.text.contains("spacing is lost")).collect();
+    assert_eq!(timeline.len(), 1, "{:?}", out.events);
+    assert!(timeline[0].warning && (timeline[0].t - 687.0).abs() < 1.0, "{:?}", timeline[0]);
+    assert!(
+        out.summary.delta.max.unwrap() > 1.0,
+        "the run it flags is the failing one: {:?}",
+        out.summary.delta
+    );
+    for (seed, duration) in [(4, 480.0), (4, 900.0)] {
+        let mut s = common::scenario("advected-dye");
+        (s.seed, s.duration) = (seed, duration);
+        let out = runner::run(&s, &RunOptions::default()).unwrap();
+        assert!(out.warnings.is_empty(), "seed {seed}, {duration} s: {:?}", out.warnings);
+    }
 }

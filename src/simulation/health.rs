@@ -1,6 +1,9 @@
 //! Checks on how the run went, so that a run which stalls does not end silently
 //! with δ "n/a" and exit 0: one that encloses but never estimates, or gives an s to
-//! too few of the samples its robots offer after enclosure, says so.
+//! too few of the samples its robots offer after enclosure, says so. So does one
+//! whose robots lose their even spacing for long (a boundary grown too long or too
+//! folded for the fleet), which leaves parts of the boundary unsampled: a sign the
+//! fleet itself can see, unlike δ.
 
 use std::path::Path;
 
@@ -8,6 +11,67 @@ use std::path::Path;
 /// Every sample offered then should be labelled in its own period, so a healthy run
 /// is at 100%; the margin leaves room for a robot that loses and regains its label.
 pub const MIN_LABELLED_SHARE: f64 = 0.9;
+
+/// A robot's distribution error |ε| (eq. 20) above this share of the mean spacing
+/// ℓ/n counts as the spacing lost.
+pub const SPACING_LOST_SHARE: f64 = 1.0;
+/// Spacing lost for this long (s) is reported. Healthy shipped runs lose it for at
+/// most 11 s, right after enclosure; failing ones (`advected-dye` seeds 2 and 5 run
+/// to 900 s) for over 270 s.
+pub const SPACING_LOST_S: f64 = 60.0;
+
+/// A change [`SpacingWatch::observe`] reports.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SpacingChange {
+    /// Lost since `since` s, for [`SPACING_LOST_S`] now; the worst |ε| / (ℓ/n) so far.
+    Lost { since: f64, worst: f64 },
+    /// Kept again, after a reported loss.
+    Regained,
+}
+
+/// Watches the robots' spacing tick by tick for spells of it lost.
+#[derive(Debug, Default, Clone)]
+pub struct SpacingWatch {
+    since: Option<f64>,
+    worst: f64,
+    reported: bool,
+    /// Start of the first reported spell, and the seconds of all reported spells.
+    first: Option<f64>,
+    lost_s: f64,
+    last_t: Option<f64>,
+}
+
+impl SpacingWatch {
+    /// Tick `t`'s distribution errors (eq. 20) and the mean spacing ℓ/n, m.
+    pub fn observe(&mut self, t: f64, errors: &[f64], mean_spacing: f64) -> Option<SpacingChange> {
+        let share = errors.iter().fold(0.0f64, |m, e| m.max(e.abs())) / mean_spacing;
+        let step = self.last_t.map_or(0.0, |last| t - last);
+        self.last_t = Some(t);
+        if share.is_nan() || share <= SPACING_LOST_SHARE {
+            self.since = None;
+            self.worst = 0.0;
+            return std::mem::take(&mut self.reported).then_some(SpacingChange::Regained);
+        }
+        let since = *self.since.get_or_insert(t);
+        self.worst = self.worst.max(share);
+        if self.reported {
+            self.lost_s += step;
+            return None;
+        }
+        if t - since < SPACING_LOST_S {
+            return None;
+        }
+        self.reported = true;
+        self.first.get_or_insert(since);
+        self.lost_s += t - since;
+        Some(SpacingChange::Lost { since, worst: self.worst })
+    }
+
+    /// The first reported spell's start and the seconds of all of them, if any.
+    pub fn lost(&self) -> Option<(f64, f64)> {
+        self.first.map(|first| (first, self.lost_s))
+    }
+}
 
 /// What the checks look at, at the end of the run (or so far).
 pub struct Health<'a> {
@@ -24,6 +88,9 @@ pub struct Health<'a> {
     /// samples takes each robot, s.
     pub window: usize,
     pub window_s: f64,
+    /// From [`SpacingWatch::lost`], and the robots left.
+    pub spacing_lost: Option<(f64, f64)>,
+    pub robots: usize,
 }
 
 impl Health<'_> {
@@ -55,6 +122,15 @@ impl Health<'_> {
                 self.window_s
             ));
         }
+        if let Some((from, seconds)) = self.spacing_lost {
+            out.push(format!(
+                "{file}: the robots lost their even spacing (a distribution error ε over the mean spacing \
+                 ℓ/n) for {seconds:.0} s from {from:.1} s, so parts of the boundary went unsampled and the \
+                 estimate there rests on old samples (a boundary too long or too folded for {} robots, or a \
+                 robot that cannot keep its place; more robots or a higher fleet.speed help)",
+                self.robots
+            ));
+        }
         out
     }
 }
@@ -73,6 +149,8 @@ mod tests {
             estimates,
             window: 399,
             window_s: 66.5,
+            spacing_lost: None,
+            robots: 3,
         }
     }
 
@@ -82,6 +160,40 @@ mod tests {
         assert!(health(1000, 900, 10).warnings().is_empty());
         let never = Health { enclosed_at: None, ..health(0, 0, 0) };
         assert!(never.warnings().is_empty(), "not enclosed: nothing was due");
+    }
+
+    #[test]
+    fn spacing_lost_for_long_is_reported_once_and_its_end_too() {
+        let mut watch = SpacingWatch::default();
+        let tick = |w: &mut SpacingWatch, t: f64, share: f64| w.observe(t, &[share * 10.0, -1.0, 0.5], 10.0);
+        // Lost for 20 s after enclosure: too short to report.
+        for k in 0..=40 {
+            assert_eq!(tick(&mut watch, 10.0 + 0.5 * k as f64, 3.0), None);
+        }
+        assert_eq!(tick(&mut watch, 30.5, 0.2), None);
+        assert_eq!(watch.lost(), None);
+        // Lost from 100 s: reported at 160 s, once, with the worst share.
+        let mut changes = Vec::new();
+        for k in 0..=200 {
+            let t = 100.0 + 0.5 * k as f64;
+            let share = if t < 150.0 { 1.5 } else { 2.5 };
+            changes.extend(tick(&mut watch, t, share).map(|c| (t, c)));
+        }
+        assert_eq!(changes, vec![(160.0, SpacingChange::Lost { since: 100.0, worst: 2.5 })]);
+        assert_eq!(tick(&mut watch, 200.5, 0.9), Some(SpacingChange::Regained));
+        assert_eq!(watch.lost(), Some((100.0, 100.0)));
+        // At the share itself it is kept.
+        assert_eq!(tick(&mut watch, 201.0, 1.0), None);
+        let h = Health { spacing_lost: watch.lost(), ..health(1000, 1000, 10) };
+        assert_eq!(
+            h.warnings(),
+            vec![
+                "s.toml: the robots lost their even spacing (a distribution error ε over the mean spacing ℓ/n) \
+                 for 100 s from 100.0 s, so parts of the boundary went unsampled and the estimate there rests \
+                 on old samples (a boundary too long or too folded for 3 robots, or a robot that cannot keep \
+                 its place; more robots or a higher fleet.speed help)"
+            ]
+        );
     }
 
     #[test]

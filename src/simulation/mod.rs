@@ -54,7 +54,7 @@ use control::ControlStage;
 use estimate::EstimationStage;
 use faults::FaultSchedule;
 use fleet::Fleet;
-use health::Health;
+use health::{Health, SpacingChange, SpacingWatch};
 use measure::{MetricsStage, TickInput};
 use sample_truth::SampleTruthStage;
 use sampling::SamplingStage;
@@ -152,6 +152,7 @@ pub struct Simulation {
     resent_reported: u64,
     /// Whether estimates are being withheld (their band too wide), as events have reported.
     withholding: bool,
+    spacing: SpacingWatch,
     events: Vec<Event>,
     warnings: Vec<String>,
     start_poses: Vec<(DVec2, f64)>,
@@ -219,6 +220,7 @@ impl Simulation {
             next_boundary: None,
             resent_reported: 0,
             withholding: false,
+            spacing: SpacingWatch::default(),
             events: Vec::new(),
             warnings,
             start_poses: poses,
@@ -390,6 +392,23 @@ impl Simulation {
         } else {
             vec![]
         };
+        if enclosed && !members.is_empty() {
+            let mean_spacing = sampler.total_length() / members.len() as f64;
+            match self.spacing.observe(t, &distribution, mean_spacing) {
+                Some(SpacingChange::Lost { since, worst }) => {
+                    let text = format!(
+                        "the robots' spacing is lost: a distribution error ε has been over the mean spacing \
+                         ℓ/n ({mean_spacing:.0} m) since t = {since:.1} s, up to {worst:.1} ℓ/n; parts of the \
+                         boundary go unsampled"
+                    );
+                    self.events.push(Event::warning(t, text));
+                }
+                Some(SpacingChange::Regained) => {
+                    self.events.push(Event::info(t, "the robots' spacing is even again".into()))
+                }
+                None => {}
+            }
+        }
         let samples_in_windows = self.estimation.samples_in_windows(&self.ring);
         let windows_full = self.estimation.windows_full(&self.ring);
         let perimeter = enclosed.then(|| sampler.total_length());
@@ -697,6 +716,8 @@ impl Simulation {
             window: self.scenario.estimator.window as usize,
             window_s: (self.scenario.estimator.window as usize).div_ceil(self.robots()) as f64
                 * self.scenario.sample_period,
+            spacing_lost: self.spacing.lost(),
+            robots: self.ring.len(),
         }
     }
 
