@@ -121,3 +121,45 @@ fn a_failed_run_is_a_row_with_its_error() {
     );
     assert_eq!(rows[1][col("status")], "ok");
 }
+
+#[test]
+fn a_runs_warnings_are_in_its_row() {
+    // With M = 64 the 20-s run encloses at 17 s and makes no estimate in the 3 s after
+    // (as `a_run_that_never_estimates_says_so` finds on the command line); M = 10 has
+    // its first estimate at 17 s and no warning.
+    let dir = common::tempdir("sweep-warnings");
+    let out = Command::new(env!("CARGO_BIN_EXE_boundary-fleet"))
+        .arg("sweep")
+        .arg(common::repo().join("scenarios/paper-analytic.toml"))
+        .args([
+            "--seeds",
+            "0..1",
+            "--set",
+            "duration=20",
+            "--set",
+            "estimator.fourier=10,64",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (header, rows) = read_results(&dir.join("results.csv")).unwrap();
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    assert_eq!(rows.len(), 2);
+    for r in &rows {
+        let warnings = &r[col("warnings")];
+        match r[col("estimator.fourier")].as_str() {
+            "10" => assert_eq!(warnings, "", "{r:?}"),
+            "64" => assert!(
+                warnings.ends_with(
+                    "paper-analytic.toml: the boundary was enclosed at 17.0 s but no estimate was made in the \
+                     3.0 s after (estimator.window = 399 samples, 66.5 s of sampling)"
+                ),
+                "{warnings}"
+            ),
+            other => panic!("fourier {other}"),
+        }
+    }
+}

@@ -31,7 +31,7 @@ pub struct RunResult {
 }
 
 /// Columns of `results.csv` after the run id, robots, seed and the `--set` keys.
-const SUMMARY_COLUMNS: [&str; 50] = [
+const SUMMARY_COLUMNS: [&str; 51] = [
     "status",
     "error",
     "enclosed_at_s",
@@ -81,6 +81,8 @@ const SUMMARY_COLUMNS: [&str; 50] = [
     "forecast_by_polynomial",
     "forecast_by_advection",
     "labelled_share",
+    // The run's warnings (as the command line prints them), joined by " | ".
+    "warnings",
     "wall_s",
     "realtime_factor",
 ];
@@ -218,6 +220,7 @@ pub fn write_results(out: &Path, set_keys: &[String], results: &[RunResult]) -> 
                     row.push(if scored { share.to_string() } else { String::new() });
                 }
                 row.push(s.labelled_share.map_or(String::new(), |v| v.to_string()));
+                row.push(s.warnings.join(" | "));
                 row.push(s.wall_s.to_string());
                 row.push(s.realtime_factor.to_string());
             }
