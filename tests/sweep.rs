@@ -7,16 +7,23 @@ use std::process::Command;
 
 use boundary_fleet::sweep::{WALL_COLUMNS, read_results};
 
-fn sweep(out: &Path, extra: &[&str]) {
+/// `sweep scenarios/paper-analytic.toml ARGS --quiet --out OUT`, which must succeed.
+fn sweep_paper_analytic(out: &Path, args: &[&str]) {
     let status = Command::new(env!("CARGO_BIN_EXE_boundary-fleet"))
         .arg("sweep")
         .arg(common::repo().join("scenarios/paper-analytic.toml"))
-        .args(["--robots", "3,5", "--seeds", "0..2", "--set", "duration=200", "--quiet", "--out"])
+        .args(args)
+        .args(["--quiet", "--out"])
         .arg(out)
-        .args(extra)
         .output()
         .unwrap();
     assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+}
+
+/// Two robot counts by two seeds, 200 s each, and `extra`.
+fn sweep(out: &Path, extra: &[&str]) {
+    let args = [&["--robots", "3,5", "--seeds", "0..2", "--set", "duration=200"], extra].concat();
+    sweep_paper_analytic(out, &args);
 }
 
 /// Results without the machine-dependent columns.
@@ -102,14 +109,7 @@ fn shards_merge_into_the_unsharded_sweep() {
 #[test]
 fn a_failed_run_is_a_row_with_its_error() {
     let dir = common::tempdir("sweep-fail");
-    let out = Command::new(env!("CARGO_BIN_EXE_boundary-fleet"))
-        .arg("sweep")
-        .arg(common::repo().join("scenarios/paper-analytic.toml"))
-        .args(["--robots", "3", "--set", "duration=100", "--set", "fleet.speed=-1,20", "--quiet", "--out"])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    sweep_paper_analytic(&dir, &["--robots", "3", "--set", "duration=100", "--set", "fleet.speed=-1,20"]);
     let (header, rows) = read_results(&dir.join("results.csv")).unwrap();
     assert_eq!(rows.len(), 2);
     let col = |n: &str| header.iter().position(|h| h == n).unwrap();
@@ -128,23 +128,10 @@ fn a_runs_warnings_are_in_its_row() {
     // (as `a_run_that_never_estimates_says_so` finds on the command line); M = 10 has
     // its first estimate at 17 s and no warning.
     let dir = common::tempdir("sweep-warnings");
-    let out = Command::new(env!("CARGO_BIN_EXE_boundary-fleet"))
-        .arg("sweep")
-        .arg(common::repo().join("scenarios/paper-analytic.toml"))
-        .args([
-            "--seeds",
-            "0..1",
-            "--set",
-            "duration=20",
-            "--set",
-            "estimator.fourier=10,64",
-            "--quiet",
-            "--out",
-        ])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    sweep_paper_analytic(
+        &dir,
+        &["--seeds", "0..1", "--set", "duration=20", "--set", "estimator.fourier=10,64"],
+    );
     let (header, rows) = read_results(&dir.join("results.csv")).unwrap();
     let col = |n: &str| header.iter().position(|h| h == n).unwrap();
     assert_eq!(rows.len(), 2);

@@ -329,12 +329,7 @@ impl CoefficientDynamics {
             self.since_search = 0;
         }
         self.since_search += 1;
-        let u: Vec<f64> = self
-            .history
-            .iter()
-            .rev()
-            .map(|h| (h.0 as f64 - tick as f64) / self.horizon_ticks as f64)
-            .collect();
+        let u: Vec<f64> = self.history.iter().rev().map(|h| lag(h.0, tick, self.horizon_ticks)).collect();
         let design = MotionDesign::new(&u, self.omega?)?;
         // Every tick fits the whole history, so its points are read where they lie,
         // newest first as the search's are (no copy into series, and no residuals,
@@ -376,6 +371,11 @@ fn right_hand_sides<'a, const K: usize>(
         }
     }
     rhs
+}
+
+/// u of the fit made at tick `at`, seen from `tick`: (at − tick) / horizon ≤ 0.
+fn lag(at: usize, tick: usize, horizon: usize) -> f64 {
+    (at as f64 - tick as f64) / horizon as f64
 }
 
 /// (x, y) pairs of consecutive values.
@@ -453,7 +453,7 @@ impl MotionSamples {
     /// Every `stride`-th point of the history, the newest always included.
     fn new(history: &VecDeque<(usize, Coefficients)>, tick: usize, horizon: usize, stride: usize) -> Self {
         let picked: Vec<&(usize, Coefficients)> = history.iter().rev().step_by(stride.max(1)).collect();
-        let u: Vec<f64> = picked.iter().map(|h| (h.0 as f64 - tick as f64) / horizon as f64).collect();
+        let u: Vec<f64> = picked.iter().map(|h| lag(h.0, tick, horizon)).collect();
         let len = history[0].1.len();
         let mut series: Vec<Vec<f64>> = Vec::with_capacity(2 * len);
         let mut weights = Vec::with_capacity(2 * len);

@@ -392,8 +392,9 @@ impl Simulation {
         } else {
             vec![]
         };
-        if enclosed && !members.is_empty() {
-            let mean_spacing = sampler.total_length() / members.len() as f64;
+        let perimeter = enclosed.then(|| sampler.total_length());
+        if let (Some(perimeter), false) = (perimeter, members.is_empty()) {
+            let mean_spacing = perimeter / members.len() as f64;
             match self.spacing.observe(t, &distribution, mean_spacing) {
                 Some(SpacingChange::Lost { since, worst }) => {
                     let text = format!(
@@ -411,7 +412,6 @@ impl Simulation {
         }
         let samples_in_windows = self.estimation.samples_in_windows(&self.ring);
         let windows_full = self.estimation.windows_full(&self.ring);
-        let perimeter = enclosed.then(|| sampler.total_length());
         let start = self.times.charge(Stage::Metrics, start);
         // The truth, and the baseline against it, are scored on the other core while
         // the estimate is made.
