@@ -85,8 +85,10 @@ fn stopped_run_still_leaves_a_valid_recording() {
     assert!(contents.entities.contains(entities::EVENTS));
 }
 
-/// Frames are buffered and sent as columns every 30 simulated seconds; a run that
-/// ends between two flushes, finished or abandoned after an error, loses none.
+/// Frames are buffered per entity and sent as columns once an entity's rows make a
+/// chunk (the truth's after about 50 s) or are two minutes old (a boat's tracking
+/// error); a run that ends between two flushes, finished or abandoned after an
+/// error, loses none.
 #[test]
 fn frames_between_flushes_reach_the_file_on_finish_and_on_abandon() {
     use boundary_fleet::runner::RecordingObserver;
@@ -99,7 +101,7 @@ fn frames_between_flushes_reach_the_file_on_finish_and_on_abandon() {
         let sinks = boundary_fleet::recording::Sinks { rrd: Some(rrd.clone()), ..Default::default() };
         let observer = RecordingObserver::open(&sim, &sinks).unwrap();
         sim.add_observer(Box::new(observer));
-        sim.advance(45.0).unwrap();
+        sim.advance(130.0).unwrap();
         let ticks = (sim.time() * s.recording.rate).round() as usize + 1;
         if abandon {
             sim.abandon();
@@ -109,8 +111,11 @@ fn frames_between_flushes_reach_the_file_on_finish_and_on_abandon() {
         }
         let contents = read_rrd(&rrd).unwrap();
         let truth = &contents.rows[&(entities::TRUE_BOUNDARY.to_string(), "LineStrips2D:strips".to_string())];
-        assert_eq!(truth.len(), ticks, "abandon = {abandon}: one frame per tick up to 45 s");
-        assert_eq!(truth.last().unwrap().0, 45_000_000_000, "the last frame, at 45 s");
+        assert_eq!(truth.len(), ticks, "abandon = {abandon}: one frame per tick up to 130 s");
+        assert_eq!(truth.last().unwrap().0, 130_000_000_000, "the last frame, at 130 s");
+        let error = &contents.rows[&(entities::tracking_error(0), "Scalars:scalars".to_string())];
+        assert_eq!(error.len(), ticks, "abandon = {abandon}: the tracking error at every tick");
+        assert!(contents.chunks > contents.entities.len(), "some entities flushed before the end");
     }
 }
 

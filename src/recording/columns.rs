@@ -7,10 +7,14 @@
 //! so what the viewer shows, are the same as logging them one by one.
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
+use rerun::external::arrow::array::{Array, ArrayRef, FixedSizeListArray, Float32Array, ListArray};
+use rerun::external::arrow::buffer::{OffsetBuffer, ScalarBuffer};
+use rerun::external::arrow::datatypes::{DataType, Field};
 use rerun::{
-    Arrows2D, Color, LineStrips2D, Points2D, Radius, RecordingStream, Scalars, SerializedComponentBatch,
-    SerializedComponentColumn, TimeColumn,
+    Arrows2D, Color, ComponentDescriptor, LineStrips2D, Points2D, Radius, RecordingStream, Scalars,
+    SerializedComponentBatch, SerializedComponentColumn, TimeColumn,
 };
 
 use super::entities::TIMELINE;
@@ -53,12 +57,64 @@ impl<T> Ragged<T> {
     }
 }
 
+/// Points as Rerun's `Vec2D` (a fixed-size list of two f32s), built from the flat
+/// coordinates at once. Rerun's generic serializer walks every point through
+/// nested iterators, which was most of the sending thread's time.
+fn vec2d_array(points: Vec<Xy>) -> FixedSizeListArray {
+    let coordinates = Float32Array::new(ScalarBuffer::from(points.into_flattened()), None);
+    FixedSizeListArray::new(
+        Arc::new(Field::new("item", DataType::Float32, false)),
+        2,
+        Arc::new(coordinates),
+        None,
+    )
+}
+
+/// Strips as Rerun's `LineStrip2D` (a list of `Vec2D`), one per entry of `lengths`.
+fn strips_array(points: Vec<Xy>, lengths: &[usize]) -> ListArray {
+    let points = vec2d_array(points);
+    let item = Arc::new(Field::new("item", points.data_type().clone(), false));
+    ListArray::new(item, OffsetBuffer::from_lengths(lengths.iter().copied()), Arc::new(points), None)
+}
+
+fn batch(
+    array: impl rerun::external::arrow::array::Array + 'static,
+    descriptor: ComponentDescriptor,
+) -> Option<SerializedComponentBatch> {
+    let array: ArrayRef = Arc::new(array);
+    Some(SerializedComponentBatch::new(array, descriptor))
+}
+
 /// One frame of one entity, as the recorder draws it.
 pub enum Drawing<'a> {
     Strips { strips: Vec<Vec<Xy>>, colors: &'a [Color], radii: &'a [Radius] },
     Points { positions: Vec<Xy>, colors: Vec<Color>, radii: &'a [Radius] },
     Arrows { vectors: Vec<Xy>, origins: Vec<Xy>, colors: &'a [Color], radii: &'a [Radius] },
     Scalar(f64),
+}
+
+impl Drawing<'_> {
+    /// About what the row takes as Arrow columns, bytes: values and offsets.
+    fn bytes(&self) -> usize {
+        let (xy, color, radius, offset) = (8, 4, 4, 4);
+        let time = 8;
+        time + match self {
+            Drawing::Strips { strips, colors, radii } => {
+                let points: usize = strips.iter().map(Vec::len).sum();
+                points * xy + (strips.len() + 1) * offset + colors.len() * color + radii.len() * radius
+            }
+            Drawing::Points { positions, colors, radii } => {
+                positions.len() * xy + colors.len() * color + radii.len() * radius + 3 * offset
+            }
+            Drawing::Arrows { vectors, origins, colors, radii } => {
+                (vectors.len() + origins.len()) * xy
+                    + colors.len() * color
+                    + radii.len() * radius
+                    + 4 * offset
+            }
+            Drawing::Scalar(_) => 8 + offset,
+        }
+    }
 }
 
 /// The kind of a [`Drawing`]; an entity holds one buffer per kind it is drawn with.
@@ -74,8 +130,13 @@ enum Kind {
 #[derive(Debug, Default)]
 struct Rows {
     times: Vec<f64>,
-    /// Strips, positions or vectors.
-    geometry: Ragged<Vec<Xy>>,
+    /// About what the rows take as Arrow columns, bytes.
+    bytes: usize,
+    /// The strips' points, one entry of `lengths` a strip.
+    strip_points: Ragged<Xy>,
+    /// Strips per row.
+    strips: Vec<usize>,
+    /// Positions or vectors.
     points: Ragged<Xy>,
     origins: Ragged<Xy>,
     colors: Ragged<Color>,
@@ -86,9 +147,13 @@ struct Rows {
 impl Rows {
     fn push(&mut self, t: f64, drawing: Drawing) {
         self.times.push(t);
+        self.bytes += drawing.bytes();
         match drawing {
             Drawing::Strips { strips, colors, radii } => {
-                self.geometry.push_row(strips);
+                self.strips.push(strips.len());
+                for strip in strips {
+                    self.strip_points.push_row(strip);
+                }
                 self.colors.push_given(colors);
                 self.radii.push_given(radii);
             }
@@ -116,28 +181,30 @@ impl Rows {
         let (radii, radii_lengths) = self.radii.take();
         let parts: Vec<(Option<SerializedComponentBatch>, Vec<usize>)> = match kind {
             Kind::Strips => {
-                let (strips, lengths) = self.geometry.take();
-                let a =
-                    LineStrips2D::update_fields().with_strips(strips).with_colors(colors).with_radii(radii);
-                vec![(a.strips, lengths), (a.colors, color_lengths), (a.radii, radii_lengths)]
+                let (points, point_lengths) = self.strip_points.take();
+                let strips = batch(strips_array(points, &point_lengths), LineStrips2D::descriptor_strips());
+                let a = LineStrips2D::update_fields().with_colors(colors).with_radii(radii);
+                vec![
+                    (strips, std::mem::take(&mut self.strips)),
+                    (a.colors, color_lengths),
+                    (a.radii, radii_lengths),
+                ]
             }
             Kind::Points => {
                 let (positions, lengths) = self.points.take();
-                let a =
-                    Points2D::update_fields().with_positions(positions).with_colors(colors).with_radii(radii);
-                vec![(a.positions, lengths), (a.colors, color_lengths), (a.radii, radii_lengths)]
+                let positions = batch(vec2d_array(positions), Points2D::descriptor_positions());
+                let a = Points2D::update_fields().with_colors(colors).with_radii(radii);
+                vec![(positions, lengths), (a.colors, color_lengths), (a.radii, radii_lengths)]
             }
             Kind::Arrows => {
                 let (vectors, lengths) = self.points.take();
                 let (origins, origin_lengths) = self.origins.take();
-                let a = Arrows2D::update_fields()
-                    .with_vectors(vectors)
-                    .with_origins(origins)
-                    .with_colors(colors)
-                    .with_radii(radii);
+                let vectors = batch(vec2d_array(vectors), Arrows2D::descriptor_vectors());
+                let origins = batch(vec2d_array(origins), Arrows2D::descriptor_origins());
+                let a = Arrows2D::update_fields().with_colors(colors).with_radii(radii);
                 vec![
-                    (a.vectors, lengths),
-                    (a.origins, origin_lengths),
+                    (vectors, lengths),
+                    (origins, origin_lengths),
                     (a.colors, color_lengths),
                     (a.radii, radii_lengths),
                 ]
@@ -192,11 +259,33 @@ impl ColumnBuffer {
         self.pending == 0
     }
 
+    /// Move out the rows due to be sent: those of every entity and kind whose rows
+    /// reach `max_bytes`, or whose oldest row is at least `max_age` s older than `t`.
+    /// An entity drawn with little (a scalar, a hull) so waits to make a chunk worth
+    /// its fixed cost (Rerun writes a schema with every chunk), and one drawn with
+    /// much (a curve and its band) goes in chunks of about `max_bytes`.
+    pub fn take_due(&mut self, t: f64, max_age: f64, max_bytes: usize) -> ColumnBuffer {
+        let mut due = ColumnBuffer::default();
+        for (path, kinds) in self.rows.iter_mut() {
+            for (kind, rows) in kinds.iter_mut() {
+                let oldest = rows.times.first().copied();
+                if oldest.is_some_and(|oldest| rows.bytes >= max_bytes || t - oldest >= max_age) {
+                    let rows = std::mem::take(rows);
+                    self.pending -= rows.times.len();
+                    due.pending += rows.times.len();
+                    due.rows.entry(path.clone()).or_default().insert(*kind, rows);
+                }
+            }
+        }
+        due
+    }
+
     /// Send every entity's rows as one chunk per kind, in entity order.
     pub fn flush(&mut self, rec: &RecordingStream) -> Result<(), String> {
         for (path, kinds) in self.rows.iter_mut() {
             for (kind, rows) in kinds.iter_mut().filter(|(_, rows)| !rows.times.is_empty()) {
                 let columns = rows.columns(*kind)?;
+                rows.bytes = 0;
                 let times = TimeColumn::new_duration_secs(TIMELINE, std::mem::take(&mut rows.times));
                 rec.send_columns(path.as_str(), [times], columns).map_err(|e| format!("recording: {e}"))?;
             }
@@ -260,5 +349,49 @@ mod tests {
         assert_eq!(a.rows.len(), 10, "every component of the four kinds: {:?}", a.rows.keys());
         assert_eq!(a.rows, b.rows);
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// Rows are due by size or by age, entity by entity, and each row is taken once.
+    #[test]
+    fn rows_are_due_when_large_enough_or_old_enough() {
+        let mut buffer = ColumnBuffer::default();
+        let (colors, radii) = ([Color::from_rgb(1, 2, 3)], [Radius::new_ui_points(1.0)]);
+        for k in 0..10 {
+            let t = k as f64;
+            // 100 points a row: 8 + 4 · 2 offsets + 800 + 4 + 4 = 824 bytes.
+            let strips = vec![vec![[t as f32, 0.0]; 100]];
+            buffer.push("curve", t, Drawing::Strips { strips, colors: &colors, radii: &radii });
+            buffer.push("x", t, Drawing::Scalar(t));
+            if k == 2 {
+                // 3 × 824 bytes: not yet 3000; the scalars are 2 s old.
+                assert!(buffer.take_due(t, 5.0, 3000).is_empty());
+            }
+            if k == 3 {
+                let due = buffer.take_due(t, 5.0, 3000);
+                assert_eq!(due.pending, 4, "the curve's four rows, 3296 bytes");
+                assert_eq!(due.rows.keys().collect::<Vec<_>>(), ["curve"]);
+                assert_eq!(buffer.pending, 4, "the scalars' four");
+            }
+            if k == 5 {
+                let due = buffer.take_due(t, 5.0, 3000);
+                assert_eq!(due.pending, 6, "the scalars, the oldest 5 s old");
+                assert_eq!(due.rows["x"][&Kind::Scalar].times, [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]);
+            }
+        }
+        assert_eq!(buffer.pending, 10, "the curve's rows from 4 s and the scalars' from 6 s");
+        assert_eq!(buffer.rows["curve"][&Kind::Strips].times[0], 4.0);
+        assert_eq!(buffer.rows["x"][&Kind::Scalar].times[0], 6.0);
+    }
+
+    /// The strips and points built here have the Arrow types Rerun's own
+    /// serializer gives them.
+    #[test]
+    fn direct_arrays_have_rerun_types() {
+        use rerun::Loggable;
+        let points = vec![[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]];
+        assert_eq!(vec2d_array(points.clone()).data_type(), &rerun::datatypes::Vec2D::arrow_datatype());
+        let strips = strips_array(points, &[2, 1]);
+        assert_eq!(strips.data_type(), &rerun::components::LineStrip2D::arrow_datatype());
+        assert_eq!(strips.value_length(1), 1);
     }
 }

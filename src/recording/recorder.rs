@@ -35,10 +35,17 @@ pub struct BoatFrame {
     pub distribution_error: Option<f64>,
 }
 
-/// Buffered frames are sent every this many simulated seconds (and at the end):
-/// long enough for chunks of tens of rows, short enough to bound the memory held.
-pub const FLUSH_EVERY_S: f64 = 30.0;
-/// …and, when a viewer watches live, at least this often in wall time.
+/// An entity's buffered rows are sent once they come to this many bytes: the
+/// largest chunk Rerun's viewer keeps whole (its `ChunkStoreConfig` default, 384 KiB);
+/// larger ones it splits, smaller ones it compacts.
+pub const CHUNK_BYTES: usize = 384 * 1024;
+/// …or once the oldest of them is this many simulated seconds old, which bounds the
+/// memory the little-drawn entities (scalars, hulls) hold…
+pub const MAX_BUFFERED_S: f64 = 120.0;
+/// …checked every this many simulated seconds…
+pub const CHECK_EVERY_S: f64 = 5.0;
+/// …and all of them, when a viewer watches live, at least this often in wall time
+/// (and at the end).
 pub const LIVE_FLUSH: Duration = Duration::from_millis(100);
 
 pub struct Recorder {
@@ -49,7 +56,8 @@ pub struct Recorder {
     sender: ColumnSender,
     /// The frame time set last, s.
     time: f64,
-    flushed_at: f64,
+    /// When the buffered rows were last checked for any due, s.
+    checked_at: f64,
     /// A viewer is connected (or spawned): flush on wall time too.
     live: bool,
     flushed_wall: Instant,
@@ -198,25 +206,31 @@ impl Recorder {
             columns: ColumnBuffer::default(),
             sender,
             time: 0.0,
-            flushed_at: 0.0,
+            checked_at: 0.0,
             live,
             flushed_wall: Instant::now(),
             boat_entities: Vec::new(),
         })
     }
 
-    /// Set the time of what follows; sends the buffered frames when they are due.
+    /// Set the time of what follows; sends the buffered rows that are due.
     pub fn set_time(&mut self, t: f64) -> RecordResult<()> {
         self.time = t;
         self.rec.set_duration_secs(ent::TIMELINE, t);
-        let due =
-            t - self.flushed_at >= FLUSH_EVERY_S || (self.live && self.flushed_wall.elapsed() >= LIVE_FLUSH);
-        if due { self.flush() } else { Ok(()) }
+        if self.live && self.flushed_wall.elapsed() >= LIVE_FLUSH {
+            return self.flush();
+        }
+        if t - self.checked_at < CHECK_EVERY_S {
+            return Ok(());
+        }
+        self.checked_at = t;
+        let due = self.columns.take_due(t, MAX_BUFFERED_S, CHUNK_BYTES);
+        if due.is_empty() { Ok(()) } else { self.sender.send(due) }
     }
 
-    /// Send every buffered frame (queued to the sending thread).
+    /// Send every buffered row (queued to the sending thread).
     pub fn flush(&mut self) -> RecordResult<()> {
-        self.flushed_at = self.time;
+        self.checked_at = self.time;
         self.flushed_wall = Instant::now();
         if self.columns.is_empty() {
             return Ok(());
