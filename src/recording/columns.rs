@@ -6,7 +6,7 @@
 //! serializes each component once and sends one chunk per entity. The rows, and
 //! so what the viewer shows, are the same as logging them one by one.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
 
 use rerun::external::arrow::array::{Array, ArrayRef, FixedSizeListArray, Float32Array, ListArray};
@@ -54,6 +54,14 @@ impl<T> Ragged<T> {
 
     fn take(&mut self) -> (Vec<T>, Vec<usize>) {
         (std::mem::take(&mut self.values), std::mem::take(&mut self.lengths))
+    }
+
+    /// Empty, with room for as many values and rows as this holds.
+    fn with_room(&self) -> Self {
+        Self {
+            values: Vec::with_capacity(self.values.len()),
+            lengths: Vec::with_capacity(self.lengths.len()),
+        }
     }
 }
 
@@ -173,6 +181,23 @@ impl Rows {
         }
     }
 
+    /// The rows, leaving room for as many again: an entity draws about as much from
+    /// one chunk to the next, so its buffers need not grow row by row.
+    fn take_keeping_room(&mut self) -> Rows {
+        let room = Rows {
+            times: Vec::with_capacity(self.times.len()),
+            bytes: 0,
+            strip_points: self.strip_points.with_room(),
+            strips: Vec::with_capacity(self.strips.len()),
+            points: self.points.with_room(),
+            origins: self.origins.with_room(),
+            colors: self.colors.with_room(),
+            radii: self.radii.with_room(),
+            scalars: Vec::with_capacity(self.scalars.len()),
+        };
+        std::mem::replace(self, room)
+    }
+
     /// The rows as component columns, each partitioned by its own row lengths (a
     /// strip's three colours, a point cloud's one radius).
     fn columns(&mut self, kind: Kind) -> Result<Vec<SerializedComponentColumn>, String> {
@@ -230,28 +255,46 @@ impl Rows {
     }
 }
 
-/// Every entity's rows since the last flush, by entity path, then kind.
+/// An entity of a [`ColumnBuffer`], to draw to without looking its path up.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Entity(usize);
+
+/// Every entity's rows since they were last sent, by kind.
 #[derive(Default)]
 pub struct ColumnBuffer {
-    rows: BTreeMap<String, BTreeMap<Kind, Rows>>,
+    /// Each entity's path and rows, in the order first drawn.
+    entities: Vec<(String, BTreeMap<Kind, Rows>)>,
+    index: HashMap<String, Entity>,
     /// Rows buffered, over all entities.
     pending: usize,
 }
 
 impl ColumnBuffer {
+    /// The entity at `path`, added the first time. A hundred boats draw five entities
+    /// each a frame, and looking their paths up was most of the drawing's time.
+    pub fn entity(&mut self, path: &str) -> Entity {
+        if let Some(&entity) = self.index.get(path) {
+            return entity;
+        }
+        let entity = Entity(self.entities.len());
+        self.entities.push((path.to_string(), BTreeMap::new()));
+        self.index.insert(path.to_string(), entity);
+        entity
+    }
+
     pub fn push(&mut self, path: &str, t: f64, drawing: Drawing) {
+        let entity = self.entity(path);
+        self.push_to(entity, t, drawing);
+    }
+
+    pub fn push_to(&mut self, entity: Entity, t: f64, drawing: Drawing) {
         let kind = match drawing {
             Drawing::Strips { .. } => Kind::Strips,
             Drawing::Points { .. } => Kind::Points,
             Drawing::Arrows { .. } => Kind::Arrows,
             Drawing::Scalar(_) => Kind::Scalar,
         };
-        // Looked up by &str: the path is copied only the first time it is drawn.
-        let entity = match self.rows.get_mut(path) {
-            Some(entity) => entity,
-            None => self.rows.entry(path.to_string()).or_default(),
-        };
-        entity.entry(kind).or_default().push(t, drawing);
+        self.entities[entity.0].1.entry(kind).or_default().push(t, drawing);
         self.pending += 1;
     }
 
@@ -263,26 +306,33 @@ impl ColumnBuffer {
     /// reach `max_bytes`, or whose oldest row is at least `max_age` s older than `t`.
     /// An entity drawn with little (a scalar, a hull) so waits to make a chunk worth
     /// its fixed cost (Rerun writes a schema with every chunk), and one drawn with
-    /// much (a curve and its band) goes in chunks of about `max_bytes`.
+    /// much (a curve and its band) goes in chunks of about `max_bytes`. The entities
+    /// stay, so [`Entity`] handles stay good.
     pub fn take_due(&mut self, t: f64, max_age: f64, max_bytes: usize) -> ColumnBuffer {
         let mut due = ColumnBuffer::default();
-        for (path, kinds) in self.rows.iter_mut() {
+        for (path, kinds) in self.entities.iter_mut() {
             for (kind, rows) in kinds.iter_mut() {
                 let oldest = rows.times.first().copied();
                 if oldest.is_some_and(|oldest| rows.bytes >= max_bytes || t - oldest >= max_age) {
-                    let rows = std::mem::take(rows);
+                    let rows = rows.take_keeping_room();
                     self.pending -= rows.times.len();
                     due.pending += rows.times.len();
-                    due.rows.entry(path.clone()).or_default().insert(*kind, rows);
+                    let entity = due.entity(path);
+                    due.entities[entity.0].1.insert(*kind, rows);
                 }
             }
         }
         due
     }
 
-    /// Send every entity's rows as one chunk per kind, in entity order.
+    /// Move out every buffered row (the entities stay).
+    pub fn take_all(&mut self) -> ColumnBuffer {
+        self.take_due(f64::INFINITY, 0.0, 0)
+    }
+
+    /// Send every entity's rows as one chunk per kind, in the order first drawn.
     pub fn flush(&mut self, rec: &RecordingStream) -> Result<(), String> {
-        for (path, kinds) in self.rows.iter_mut() {
+        for (path, kinds) in self.entities.iter_mut() {
             for (kind, rows) in kinds.iter_mut().filter(|(_, rows)| !rows.times.is_empty()) {
                 let columns = rows.columns(*kind)?;
                 rows.bytes = 0;
@@ -300,6 +350,12 @@ mod tests {
     use super::*;
     use crate::recording::inspect::read_rrd;
     use rerun::RecordingStreamBuilder;
+
+    impl ColumnBuffer {
+        fn rows(&self, path: &str, kind: Kind) -> &Rows {
+            &self.entities[self.index[path].0].1[&kind]
+        }
+    }
 
     fn stream(path: &std::path::Path) -> RecordingStream {
         RecordingStreamBuilder::new("columns-test").recording_id("same").save(path).expect("file sink")
@@ -369,18 +425,23 @@ mod tests {
             if k == 3 {
                 let due = buffer.take_due(t, 5.0, 3000);
                 assert_eq!(due.pending, 4, "the curve's four rows, 3296 bytes");
-                assert_eq!(due.rows.keys().collect::<Vec<_>>(), ["curve"]);
+                assert_eq!(due.entities.iter().map(|e| e.0.as_str()).collect::<Vec<_>>(), ["curve"]);
                 assert_eq!(buffer.pending, 4, "the scalars' four");
             }
             if k == 5 {
                 let due = buffer.take_due(t, 5.0, 3000);
                 assert_eq!(due.pending, 6, "the scalars, the oldest 5 s old");
-                assert_eq!(due.rows["x"][&Kind::Scalar].times, [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]);
+                assert_eq!(due.rows("x", Kind::Scalar).times, [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]);
             }
         }
         assert_eq!(buffer.pending, 10, "the curve's rows from 4 s and the scalars' from 6 s");
-        assert_eq!(buffer.rows["curve"][&Kind::Strips].times[0], 4.0);
-        assert_eq!(buffer.rows["x"][&Kind::Scalar].times[0], 6.0);
+        assert_eq!(buffer.rows("curve", Kind::Strips).times[0], 4.0);
+        assert_eq!(buffer.rows("x", Kind::Scalar).times[0], 6.0);
+        let (curve, x) = (buffer.entity("curve"), buffer.entity("x"));
+        assert_eq!((curve, x), (Entity(0), Entity(1)), "the entities stay where they were");
+        let all = buffer.take_all();
+        assert_eq!((all.pending, buffer.pending), (10, 0));
+        assert!(buffer.take_all().is_empty());
     }
 
     /// The strips and points built here have the Arrow types Rerun's own

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 use rerun::{Color, Radius, RecordingStream, RecordingStreamBuilder, TextLog};
 
 use super::blueprint::default_layout;
-use super::columns::{ColumnBuffer, Drawing};
+use super::columns::{ColumnBuffer, Drawing, Entity};
 use super::entities as ent;
 use super::sender::ColumnSender;
 use crate::geometry::DVec2;
@@ -61,8 +61,31 @@ pub struct Recorder {
     /// A viewer is connected (or spawned): flush on wall time too.
     live: bool,
     flushed_wall: Instant,
-    /// Each boat's entity paths, as boats are first drawn.
-    boat_entities: Vec<ent::BoatEntities>,
+    /// Each boat's entities, as boats are first drawn.
+    boat_entities: Vec<BoatEntities>,
+}
+
+/// One boat's entities in the buffer.
+#[derive(Clone, Copy)]
+struct BoatEntities {
+    body: Entity,
+    path: Entity,
+    piecewise: Entity,
+    tracking_error: Entity,
+    distribution_error: Entity,
+}
+
+impl BoatEntities {
+    fn new(columns: &mut ColumnBuffer, i: usize) -> Self {
+        let paths = ent::BoatEntities::new(i);
+        Self {
+            body: columns.entity(&paths.body),
+            path: columns.entity(&paths.path),
+            piecewise: columns.entity(&paths.piecewise),
+            tracking_error: columns.entity(&paths.tracking_error),
+            distribution_error: columns.entity(&paths.distribution_error),
+        }
+    }
 }
 
 const PALETTE: [(u8, u8, u8); 10] = [
@@ -235,11 +258,15 @@ impl Recorder {
         if self.columns.is_empty() {
             return Ok(());
         }
-        self.sender.send(std::mem::take(&mut self.columns))
+        self.sender.send(self.columns.take_all())
     }
 
     fn draw(&mut self, path: &str, drawing: Drawing) {
         self.columns.push(path, self.time, drawing);
+    }
+
+    fn draw_to(&mut self, entity: Entity, drawing: Drawing) {
+        self.columns.push_to(entity, self.time, drawing);
     }
 
     fn log(&self, path: &str, what: &impl rerun::AsComponents) -> RecordResult<()> {
@@ -291,12 +318,12 @@ impl Recorder {
 
     pub fn boats(&mut self, boats: &[Option<BoatFrame>]) {
         while self.boat_entities.len() < boats.len() {
-            self.boat_entities.push(ent::BoatEntities::new(self.boat_entities.len()));
+            let entities = BoatEntities::new(&mut self.columns, self.boat_entities.len());
+            self.boat_entities.push(entities);
         }
-        let entities = std::mem::take(&mut self.boat_entities);
         for (i, boat) in boats.iter().enumerate() {
             let Some(b) = boat else { continue };
-            let paths = &entities[i];
+            let entities = self.boat_entities[i];
             let color = robot_color(i);
             let (s, c) = b.heading.sin_cos();
             let body = |x: f64, y: f64| b.position + DVec2::new(c * x - s * y, s * x + c * y);
@@ -304,8 +331,8 @@ impl Recorder {
             let hull =
                 [body(-hl, -hw), body(0.6 * hl, -hw), body(hl, 0.0), body(0.6 * hl, hw), body(-hl, hw)];
             let outline = [Radius::new_ui_points(1.5)];
-            self.draw(
-                &paths.body,
+            self.draw_to(
+                entities.body,
                 Drawing::Strips { strips: vec![closed(&hull)], colors: &[color], radii: &outline },
             );
             // Heading arrow (hull length ahead) and thrust arrows (length ∝ thrust),
@@ -318,22 +345,23 @@ impl Recorder {
                 vectors.push(fwd * (frac * 1.5 * b.length));
             }
             let colors = [color, Color::from_rgb(220, 60, 60), Color::from_rgb(60, 180, 60)];
-            self.draw(
-                &paths.body,
+            self.draw_to(
+                entities.body,
                 Drawing::Arrows { vectors: xy(&vectors), origins: xy(&origins), colors: &colors, radii: &[] },
             );
             let (faded, thin) = (robot_color_alpha(i, 120), [Radius::new_ui_points(0.75)]);
             let strips = vec![xy(&b.path)];
-            self.draw(&paths.path, Drawing::Strips { strips, colors: &[faded], radii: &thin });
+            self.draw_to(entities.path, Drawing::Strips { strips, colors: &[faded], radii: &thin });
             let strips = vec![xy(&b.piecewise)];
             let radii = [Radius::new_ui_points(3.0)];
-            self.draw(&paths.piecewise, Drawing::Strips { strips, colors: &[color], radii: &radii });
-            self.scalar(&paths.tracking_error, b.tracking_error);
-            if let Some(e) = b.distribution_error {
-                self.scalar(&paths.distribution_error, e);
+            self.draw_to(entities.piecewise, Drawing::Strips { strips, colors: &[color], radii: &radii });
+            if b.tracking_error.is_finite() {
+                self.draw_to(entities.tracking_error, Drawing::Scalar(b.tracking_error));
+            }
+            if let Some(e) = b.distribution_error.filter(|e| e.is_finite()) {
+                self.draw_to(entities.distribution_error, Drawing::Scalar(e));
             }
         }
-        self.boat_entities = entities;
     }
 
     /// Arrows from points of the estimate to where the measured flow carries them
