@@ -18,6 +18,7 @@ use rerun::{
 };
 
 use super::entities::TIMELINE;
+use crate::geometry::DVec2;
 
 type Xy = [f32; 2];
 
@@ -93,11 +94,53 @@ fn batch(
     Some(SerializedComponentBatch::new(array, descriptor))
 }
 
+/// A line strip to draw: its points, and whether it returns to the first.
+#[derive(Debug, Clone, Copy)]
+pub struct Strip<'a> {
+    pub points: &'a [DVec2],
+    pub closed: bool,
+}
+
+impl<'a> Strip<'a> {
+    pub fn open(points: &'a [DVec2]) -> Self {
+        Self { points, closed: false }
+    }
+
+    pub fn closed(points: &'a [DVec2]) -> Self {
+        Self { points, closed: true }
+    }
+
+    fn len(&self) -> usize {
+        self.points.len() + usize::from(self.closed && !self.points.is_empty())
+    }
+
+    /// The points as Rerun draws them, in f32, the first again at the end if closed.
+    fn xy(&self) -> impl Iterator<Item = Xy> + 'a {
+        let xy = |p: &DVec2| [p.x as f32, p.y as f32];
+        let back = if self.closed { self.points.first().map(xy) } else { None };
+        self.points.iter().map(xy).chain(back)
+    }
+}
+
 /// One frame of one entity, as the recorder draws it.
 pub enum Drawing<'a> {
-    Strips { strips: Vec<Vec<Xy>>, colors: &'a [Color], radii: &'a [Radius] },
-    Points { positions: Vec<Xy>, colors: Vec<Color>, radii: &'a [Radius] },
-    Arrows { vectors: Vec<Xy>, origins: Vec<Xy>, colors: &'a [Color], radii: &'a [Radius] },
+    /// Converted as they are buffered, so a frame's strips need no copies of their own.
+    Strips {
+        strips: &'a [Strip<'a>],
+        colors: &'a [Color],
+        radii: &'a [Radius],
+    },
+    Points {
+        positions: Vec<Xy>,
+        colors: Vec<Color>,
+        radii: &'a [Radius],
+    },
+    Arrows {
+        vectors: Vec<Xy>,
+        origins: Vec<Xy>,
+        colors: &'a [Color],
+        radii: &'a [Radius],
+    },
     Scalar(f64),
 }
 
@@ -108,7 +151,7 @@ impl Drawing<'_> {
         let time = 8;
         time + match self {
             Drawing::Strips { strips, colors, radii } => {
-                let points: usize = strips.iter().map(Vec::len).sum();
+                let points: usize = strips.iter().map(Strip::len).sum();
                 points * xy + (strips.len() + 1) * offset + colors.len() * color + radii.len() * radius
             }
             Drawing::Points { positions, colors, radii } => {
@@ -160,7 +203,7 @@ impl Rows {
             Drawing::Strips { strips, colors, radii } => {
                 self.strips.push(strips.len());
                 for strip in strips {
-                    self.strip_points.push_row(strip);
+                    self.strip_points.push_row(strip.xy());
                 }
                 self.colors.push_given(colors);
                 self.radii.push_given(radii);
@@ -375,7 +418,13 @@ mod tests {
         for k in 0..5 {
             let t = 0.5 * k as f64;
             let a = k as f32;
-            let strips = vec![vec![[a, 0.0], [1.0, a]], vec![[2.0, 2.0]; k]];
+            let strips =
+                vec![vec![[a, 0.0], [1.0, a]], vec![[2.0, 2.0]; k], vec![[a, 1.0], [0.0, 0.0], [a, 1.0]]];
+            let d = |p: &[f32; 2]| DVec2::new(p[0] as f64, p[1] as f64);
+            let (first, second) =
+                (strips[0].iter().map(d).collect::<Vec<_>>(), strips[1].iter().map(d).collect::<Vec<_>>());
+            // The third, closed: its first point again at the end.
+            let third: Vec<DVec2> = strips[2][..2].iter().map(d).collect();
             let points: Vec<[f32; 2]> = (0..k).map(|j| [j as f32, a]).collect();
             let point_colors: Vec<Color> = (0..k).map(|j| colors[j % 2]).collect();
             let (vectors, origins) = (vec![[a, 1.0], [0.0, a]], vec![[0.0, 0.0], [a, a]]);
@@ -389,7 +438,8 @@ mod tests {
             )
             .unwrap();
             rows.log("x", &Scalars::single(0.25 * k as f64)).unwrap();
-            buffer.push("s", t, Drawing::Strips { strips, colors: &colors, radii: &radii });
+            let drawn = [Strip::open(&first), Strip::open(&second), Strip::closed(&third)];
+            buffer.push("s", t, Drawing::Strips { strips: &drawn, colors: &colors, radii: &radii });
             buffer.push("p", t, Drawing::Points { positions: points, colors: point_colors, radii: &radii });
             buffer.push("a", t, Drawing::Arrows { vectors, origins, colors: &colors, radii: &[] });
             buffer.push("x", t, Drawing::Scalar(0.25 * k as f64));
@@ -415,8 +465,9 @@ mod tests {
         for k in 0..10 {
             let t = k as f64;
             // 100 points a row: 8 + 4 · 2 offsets + 800 + 4 + 4 = 824 bytes.
-            let strips = vec![vec![[t as f32, 0.0]; 100]];
-            buffer.push("curve", t, Drawing::Strips { strips, colors: &colors, radii: &radii });
+            let points = vec![DVec2::new(t, 0.0); 100];
+            let strips = [Strip::open(&points)];
+            buffer.push("curve", t, Drawing::Strips { strips: &strips, colors: &colors, radii: &radii });
             buffer.push("x", t, Drawing::Scalar(t));
             if k == 2 {
                 // 3 × 824 bytes: not yet 3000; the scalars are 2 s old.

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 use rerun::{Color, Radius, RecordingStream, RecordingStreamBuilder, TextLog};
 
 use super::blueprint::default_layout;
-use super::columns::{ColumnBuffer, Drawing, Entity};
+use super::columns::{ColumnBuffer, Drawing, Entity, Strip};
 use super::entities as ent;
 use super::sender::ColumnSender;
 use crate::geometry::DVec2;
@@ -112,14 +112,6 @@ pub fn robot_color_alpha(i: usize, alpha: u8) -> Color {
 
 fn xy(points: &[DVec2]) -> Vec<[f32; 2]> {
     points.iter().map(|p| [p.x as f32, p.y as f32]).collect()
-}
-
-fn closed(points: &[DVec2]) -> Vec<[f32; 2]> {
-    let mut v = xy(points);
-    if let Some(&first) = v.first() {
-        v.push(first);
-    }
-    v
 }
 
 pub type RecordResult<T> = Result<T, String>;
@@ -277,7 +269,7 @@ impl Recorder {
         let (colors, radii) = ([Color::from_rgb(235, 235, 235)], [Radius::new_ui_points(1.5)]);
         self.draw(
             ent::TRUE_BOUNDARY,
-            Drawing::Strips { strips: vec![closed(poly)], colors: &colors, radii: &radii },
+            Drawing::Strips { strips: &[Strip::closed(poly)], colors: &colors, radii: &radii },
         );
     }
 
@@ -288,8 +280,11 @@ impl Recorder {
         let blue = Color::from_rgb(30, 110, 230);
         let band = Color::from_unmultiplied_rgba(30, 110, 230, 110);
         let radii = [Radius::new_ui_points(2.0), Radius::new_ui_points(0.75), Radius::new_ui_points(0.75)];
-        let strips = vec![closed(&pts), closed(&inner), closed(&outer)];
-        self.draw(ent::ESTIMATE, Drawing::Strips { strips, colors: &[blue, band, band], radii: &radii });
+        let strips = [Strip::closed(&pts), Strip::closed(&inner), Strip::closed(&outer)];
+        self.draw(
+            ent::ESTIMATE,
+            Drawing::Strips { strips: &strips, colors: &[blue, band, band], radii: &radii },
+        );
     }
 
     /// The forecast curve and, from `band`, its ±2σ band.
@@ -298,15 +293,18 @@ impl Recorder {
         let purple = Color::from_rgb(150, 60, 200);
         let faint = Color::from_unmultiplied_rgba(150, 60, 200, 90);
         let radii = [Radius::new_ui_points(1.0), Radius::new_ui_points(0.5), Radius::new_ui_points(0.5)];
-        let strips = vec![closed(pts), closed(&inner), closed(&outer)];
-        self.draw(ent::FORECAST, Drawing::Strips { strips, colors: &[purple, faint, faint], radii: &radii });
+        let strips = [Strip::closed(pts), Strip::closed(&inner), Strip::closed(&outer)];
+        self.draw(
+            ent::FORECAST,
+            Drawing::Strips { strips: &strips, colors: &[purple, faint, faint], radii: &radii },
+        );
     }
 
     pub fn baseline(&mut self, pts: &[DVec2]) {
         let (colors, radii) = ([Color::from_rgb(230, 150, 20)], [Radius::new_ui_points(1.0)]);
         self.draw(
             ent::BASELINE,
-            Drawing::Strips { strips: vec![closed(pts)], colors: &colors, radii: &radii },
+            Drawing::Strips { strips: &[Strip::closed(pts)], colors: &colors, radii: &radii },
         );
     }
 
@@ -333,7 +331,7 @@ impl Recorder {
             let outline = [Radius::new_ui_points(1.5)];
             self.draw_to(
                 entities.body,
-                Drawing::Strips { strips: vec![closed(&hull)], colors: &[color], radii: &outline },
+                Drawing::Strips { strips: &[Strip::closed(&hull)], colors: &[color], radii: &outline },
             );
             // Heading arrow (hull length ahead) and thrust arrows (length ∝ thrust),
             // in the same rows as the outline.
@@ -350,11 +348,14 @@ impl Recorder {
                 Drawing::Arrows { vectors: xy(&vectors), origins: xy(&origins), colors: &colors, radii: &[] },
             );
             let (faded, thin) = (robot_color_alpha(i, 120), [Radius::new_ui_points(0.75)]);
-            let strips = vec![xy(&b.path)];
-            self.draw_to(entities.path, Drawing::Strips { strips, colors: &[faded], radii: &thin });
-            let strips = vec![xy(&b.piecewise)];
+            let strips = [Strip::open(&b.path)];
+            self.draw_to(entities.path, Drawing::Strips { strips: &strips, colors: &[faded], radii: &thin });
+            let strips = [Strip::open(&b.piecewise)];
             let radii = [Radius::new_ui_points(3.0)];
-            self.draw_to(entities.piecewise, Drawing::Strips { strips, colors: &[color], radii: &radii });
+            self.draw_to(
+                entities.piecewise,
+                Drawing::Strips { strips: &strips, colors: &[color], radii: &radii },
+            );
             if b.tracking_error.is_finite() {
                 self.draw_to(entities.tracking_error, Drawing::Scalar(b.tracking_error));
             }

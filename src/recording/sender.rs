@@ -97,8 +97,8 @@ mod tests {
         let mut sender = ColumnSender::new(&rec).unwrap();
         let radii = [Radius::new_ui_points(1.0)];
         let mut bad = ColumnBuffer::default();
-        bad.push("s", 0.0, Drawing::Strips { strips: vec![], colors: &[], radii: &radii });
-        bad.push("s", 1.0, Drawing::Strips { strips: vec![], colors: &[], radii: &[] });
+        bad.push("s", 0.0, Drawing::Strips { strips: &[], colors: &[], radii: &radii });
+        bad.push("s", 1.0, Drawing::Strips { strips: &[], colors: &[], radii: &[] });
         sender.send(bad).unwrap();
         let error = sender.finish().unwrap_err();
         assert!(error.contains("a component given in 1 of 2 rows"), "{error}");
