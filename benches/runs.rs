@@ -1,5 +1,6 @@
 //! Whole runs: real-time factor by scenario, and how wall time grows with fleet size.
-//! Each case also prints its real-time factor (simulated s per wall s).
+//! Each case also prints its real-time factor (simulated s per wall s), and the
+//! recorded ones what the recording costs.
 
 use std::path::PathBuf;
 
@@ -26,6 +27,20 @@ fn run_once(s: &Scenario, rrd: bool) -> f64 {
     out.summary.realtime_factor
 }
 
+/// What recording adds to a run's wall time: the median, over `pairs` runs without
+/// and with it one after the other, of the second's wall time over the first's, less
+/// one. Pairs, because the shared machine's speed drifts more than the cost.
+fn recording_cost(s: &Scenario, pairs: usize) -> f64 {
+    let mut ratios: Vec<f64> = (0..pairs).map(|_| run_once(s, false) / run_once(s, true) - 1.0).collect();
+    ratios.sort_by(f64::total_cmp);
+    ratios[pairs / 2]
+}
+
+fn print_recording_cost(label: &str, s: &Scenario) {
+    let pairs = 7;
+    println!("recording cost {label}: {:+.0} % (median of {pairs} pairs)", 100.0 * recording_cost(s, pairs));
+}
+
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("runs");
     g.sample_size(10);
@@ -34,17 +49,23 @@ fn bench(c: &mut Criterion) {
     pa9.fleet.robots = 9;
     pa9.estimator.window = 60 * 9; // 60 samples per robot
     println!("realtime_factor paper-analytic n=9 with recording: {:.0}x", run_once(&pa9, true));
+    print_recording_cost("paper-analytic n=9", &pa9);
     g.bench_function("paper-analytic n=9 420 s, recording", |b| b.iter(|| run_once(&pa9, true)));
+    g.bench_function("paper-analytic n=9 420 s, no recording", |b| b.iter(|| run_once(&pa9, false)));
 
     for n in [3usize, 10] {
         let mut adv = scenario("advected-dye");
         adv.fleet.robots = n as i64;
         println!("realtime_factor advected-dye physics n={n} with recording: {:.0}x", run_once(&adv, true));
+        if n == 3 {
+            print_recording_cost("advected-dye n=3", &adv);
+        }
         g.bench_function(format!("advected-dye n={n} 480 s, recording"), |b| b.iter(|| run_once(&adv, true)));
     }
 
     let large = scenario("large-fleet");
     println!("realtime_factor large-fleet n=100 with recording: {:.0}x", run_once(&large, true));
+    print_recording_cost("large-fleet n=100", &large);
     g.bench_function("large-fleet n=100 260 s, recording", |b| b.iter(|| run_once(&large, true)));
 
     // Fleet size: robots share the loop, so they slow down as there are more of them
