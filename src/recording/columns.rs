@@ -2,9 +2,10 @@
 //!
 //! Logging a row per entity per tick makes Rerun build, batch and measure each row
 //! on its own, about 3 µs a call and some 50 calls a tick. Here each entity keeps
-//! its rows (time plus the raw points, colours and radii) until a flush, which
-//! serializes each component once and sends one chunk per entity. The rows, and
-//! so what the viewer shows, are the same as logging them one by one.
+//! its rows (time plus the raw points, colours and radii) until they are due (by
+//! size or age, [`ColumnBuffer::take_due`]); each component is then built as one
+//! Arrow array and the entity's rows go as one chunk. The rows, and so what the
+//! viewer shows, are the same as logging them one by one.
 
 use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
@@ -86,10 +87,7 @@ fn strips_array(points: Vec<Xy>, lengths: &[usize]) -> ListArray {
     ListArray::new(item, OffsetBuffer::from_lengths(lengths.iter().copied()), Arc::new(points), None)
 }
 
-fn batch(
-    array: impl rerun::external::arrow::array::Array + 'static,
-    descriptor: ComponentDescriptor,
-) -> Option<SerializedComponentBatch> {
+fn batch(array: impl Array + 'static, descriptor: ComponentDescriptor) -> Option<SerializedComponentBatch> {
     let array: ArrayRef = Arc::new(array);
     Some(SerializedComponentBatch::new(array, descriptor))
 }
