@@ -342,10 +342,10 @@ impl CoefficientDynamics {
         };
         let (mut forecast, mut near_values) = (Vec::with_capacity(rhs.len()), Vec::with_capacity(rhs.len()));
         let nearer = design.row_vector(near);
-        let mut r = DVector::<f64>::zeros(design.k);
+        let mut c = DVector::<f64>::zeros(design.k);
         for series in &rhs {
-            r.copy_from_slice(&series[..design.k]);
-            let c = design.solve(&r);
+            c.copy_from_slice(&series[..design.k]);
+            design.normal.solve_mut(&mut c);
             forecast.push(c.dot(&design.ahead));
             near_values.push(c.dot(&nearer));
         }
@@ -427,11 +427,6 @@ impl MotionDesign {
     /// The row at u, as a vector of the fit's terms.
     fn row_vector(&self, u: f64) -> DVector<f64> {
         DVector::from_column_slice(&Self::row(self.omega, u)[..self.k])
-    }
-
-    /// The coefficients whose normal equations have right-hand side `r`.
-    fn solve(&self, r: &DVector<f64>) -> DVector<f64> {
-        self.normal.solve(r)
     }
 }
 

@@ -2,8 +2,8 @@
 //! with δ "n/a" and exit 0: one that encloses but never estimates, or gives an s to
 //! too few of the samples its robots offer after enclosure, says so. So does one
 //! whose robots lose their even spacing for long (a boundary grown too long or too
-//! folded for the fleet), which leaves parts of the boundary unsampled: a sign the
-//! fleet itself can see, unlike δ.
+//! folded for the fleet, or a robot that cannot keep its place), which leaves parts
+//! of the boundary unsampled: a sign the fleet itself can see, unlike δ.
 
 use std::path::Path;
 
