@@ -336,7 +336,7 @@ fn a_type_error_keeps_the_files_line_with_overrides_and_a_set_value_is_named_by_
 #[test]
 fn a_window_too_short_for_the_time_fit_is_warned_about() {
     // 180 samples of the fleet, 60 s of three boats: 1.3 passes of the boundary.
-    let (dir, path) = edited_advected_dye("short-window", "short.toml", "window = 600", "window = 180");
+    let (dir, path) = edited_advected_dye("short-window", "short.toml", "window = 420", "window = 180");
     let out = bin()
         .arg("run")
         .arg(&path)
@@ -429,6 +429,18 @@ fn an_unknown_label_source_is_rejected_by_name() {
     let (ok, err, path) = check_text("labels-unknown", &text);
     assert!(!ok);
     assert_one_clear_line(&err, &path, "sampling.labels");
+}
+
+#[test]
+fn carried_labels_need_the_fitted_current() {
+    // paper-analytic's robots have no current meters.
+    let path = common::repo().join("scenarios/paper-analytic.toml");
+    let out =
+        bin().arg("run").arg(&path).args(["--set", "sampling.labels=carried", "--quiet"]).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_one_clear_line(&err, &path, "sampling.labels");
+    assert!(err.contains("set [sensing] current_noise"), "{err}");
 }
 
 /// Peak resident memory of the finished child processes of this test binary, MB.

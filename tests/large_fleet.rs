@@ -116,7 +116,7 @@ fn a_predecessor_within_one_step_does_not_stall_the_labels() {
         let obs: Vec<Option<Observation>> =
             arc.iter().map(|&a| Some(Observation { t, p: at(a), zdot: DVec2::ZERO })).collect();
         let was_enclosed = sampler.enclosed_at().is_some();
-        let labelled = sampler.step(t, &obs, &mut ring, &mut events);
+        let labelled = sampler.step(t, &obs, &mut ring, &mut events, None);
         if was_enclosed {
             periods_after += 1;
             let mut robots: Vec<usize> = labelled.iter().map(|(i, _)| *i).collect();

@@ -100,7 +100,7 @@ fn parameter_matches_arc_length_on_a_static_circle() {
                 .iter()
                 .map(|r| Some(Observation { t, p: r.state().position, zdot: DVec2::ZERO }))
                 .collect();
-            labelled.extend(sampler.step(t, &obs, &mut ring, &mut events));
+            labelled.extend(sampler.step(t, &obs, &mut ring, &mut events, None));
             if sampler.enclosed_at().is_some() {
                 for (i, speed) in speeds.iter_mut().enumerate().take(n) {
                     *speed = law.speed(sampler.length(i), sampler.successor_length(i));

@@ -204,6 +204,19 @@ fn a_lost_boat_ends_the_run_unless_it_is_to_drop_out() {
 }
 
 #[test]
+fn advected_dye_run_to_900_s_holds() {
+    // Issue 12's goal for the folding patch: δ mean ≤ 8 %, max ≤ 15 % over 900 s.
+    // Measured on the shipped seed: 5.85 / 14.27 % (polygon baseline 11.98 %); seeds
+    // 0–3 stay within 12.7 % (README, "advected-dye's window, and long runs").
+    let mut s = common::scenario("advected-dye");
+    s.duration = 900.0;
+    let out = runner::run(&s, &RunOptions::default()).unwrap().summary;
+    let (mean, max) = (out.delta.mean.unwrap(), out.delta.max.unwrap());
+    assert!(mean <= 0.08 && max <= 0.15, "δ {mean:.4} / {max:.4}");
+    assert!(mean < 0.5 * out.baseline_delta.mean.unwrap(), "{:?}", out.baseline_delta);
+}
+
+#[test]
 fn a_fleet_that_loses_its_spacing_for_long_says_so() {
     // advected-dye's seed 5 run to 900 s: from about 600 s the stretched patch is too
     // long and folded for three boats to keep evenly spread (README, "advected-dye's

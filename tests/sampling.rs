@@ -101,10 +101,10 @@ fn shipped_physics_scenarios_keep_their_accuracy() {
 fn forgetting_old_samples_cuts_every_physics_scenarios_error() {
     // Each shipped physics scenario weighs its samples λ^age; the same run with the
     // plain sliding window (λ = 1) is the reference. Measured: paper-analytic-boats
-    // (λ = 0.99) 8.04 % against 8.80 %, advected-dye (0.995) 4.12 against 4.28 %,
+    // (λ = 0.99) 8.04 % against 8.80 %, advected-dye (0.98) 3.96 against 5.08 %,
     // recorded-dye (0.97) 1.88 against 2.87 %.
     for (name, lambda, share) in
-        [("paper-analytic-boats", 0.99, 0.95), ("advected-dye", 0.995, 0.98), ("recorded-dye", 0.97, 0.7)]
+        [("paper-analytic-boats", 0.99, 0.95), ("advected-dye", 0.98, 0.85), ("recorded-dye", 0.97, 0.7)]
     {
         let shipped = common::scenario(name);
         assert_eq!(shipped.estimator.forgetting, lambda, "{name}");
@@ -117,13 +117,48 @@ fn forgetting_old_samples_cuts_every_physics_scenarios_error() {
 }
 
 #[test]
-fn relabelling_cuts_the_advected_patchs_error() {
-    // The shipped advected-dye pulls the ring's labels halfway to the arc-length
-    // position of the estimate's nearest point; the same run pulled to the
-    // estimate's parameter, and with the ring's labels as they come, are the references.
+fn carried_labels_cut_the_advected_patchs_error() {
+    // The shipped advected-dye measures its labels along the paths as the fitted
+    // current has carried them; the same run with the ring's labels on the paths as
+    // laid is the reference. Only the labels differ: the boats, steered by the laid
+    // paths' ℓ_i, go the same way and take the same samples.
     let shipped = common::scenario("advected-dye");
-    assert_eq!(shipped.estimator.relabel, 0.5);
-    assert_eq!(shipped.estimator.relabel_to, RelabelTarget::ArcLength);
+    assert_eq!(shipped.sampling.labels, LabelSource::Carried);
+    let mut laid = shipped.clone();
+    laid.sampling.labels = LabelSource::Ring;
+    let run = |s: &Scenario| runner::run(s, &RunOptions::default()).unwrap().summary;
+    let (carried, laid) = (run(&shipped), run(&laid));
+    assert_eq!(carried.tracking_error_m, laid.tracking_error_m);
+    assert_eq!(carried.distribution_error, laid.distribution_error);
+    assert_eq!(carried.sample_offset_m, laid.sample_offset_m);
+    // Measured: label error 0.56 against 1.58 m RMS; δ mean 3.96 against 5.07 %, max
+    // 6.16 against 8.64 %.
+    let (on, off) = (mean(&carried.label_error_m), mean(&laid.label_error_m));
+    assert!(on < 0.5 * off, "label error {on:.2} m against {off:.2} m");
+    assert!(mean(&carried.delta) < 0.85 * mean(&laid.delta), "{:?} vs {:?}", carried.delta, laid.delta);
+    assert!(
+        carried.delta.max.unwrap() < 0.8 * laid.delta.max.unwrap(),
+        "{:?} vs {:?}",
+        carried.delta,
+        laid.delta
+    );
+    // The goal, against the polygon through the same samples: 0.396.
+    assert!(mean(&carried.delta) < 0.45 * mean(&carried.baseline_delta), "{:?}", carried.baseline_delta);
+}
+
+#[test]
+fn relabelling_cuts_the_advected_patchs_error() {
+    // advected-dye as shipped before its labels were carried (the ring's labels, a
+    // 600-sample window, λ = 0.995), with the ring's labels pulled halfway to the
+    // arc-length position of the estimate's nearest point; the same run pulled to
+    // the estimate's parameter, and with the ring's labels as they come, are the
+    // references.
+    let mut shipped = common::scenario("advected-dye");
+    shipped.sampling.labels = LabelSource::Ring;
+    (shipped.estimator.window, shipped.estimator.forgetting) = (600, 0.995);
+    shipped.estimator.relabel = 0.5;
+    shipped.estimator.relabel_to = RelabelTarget::ArcLength;
+    shipped.estimator.arc_length_max_scatter = Some(0.4);
     let mut to_parameter = shipped.clone();
     to_parameter.estimator.relabel_to = RelabelTarget::Parameter;
     let mut ring_labels = shipped.clone();

@@ -26,11 +26,24 @@ pub const DRIFT_MARGIN: f64 = 1.5;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PathPoint {
     pub t: f64,
+    /// Where it is: where it was laid, or where the water has carried it since
+    /// (see [`super::CooperativeSampler::carry_paths`]). Cuts and labels use it.
     pub p: DVec2,
+    /// Where it was laid, at `t`: where the sample is.
+    pub laid: DVec2,
+    /// The time `p` is for.
+    pub carried_to: f64,
     /// Unwrapped curve parameter; NaN before the initial parameterization.
     pub s: f64,
     /// A real sample (true) or a point interpolated at a cut (false).
     pub observed: bool,
+}
+
+impl PathPoint {
+    /// A point laid at `p` at time `t`, not yet carried.
+    pub fn laid(t: f64, p: DVec2, s: f64, observed: bool) -> Self {
+        PathPoint { t, p, laid: p, carried_to: t, s, observed }
+    }
 }
 
 /// Where a path is cut: segment `index` (from point index to index+1), fraction `u`.
@@ -49,6 +62,10 @@ impl Cut {
         PathPoint {
             t: a.t + (b.t - a.t) * self.u,
             p: self.point,
+            // Where the cut point was laid: moved back as far as its neighbours were
+            // carried (exactly itself while the path is not carried).
+            laid: self.point + (a.laid - a.p) * (1.0 - self.u) + (b.laid - b.p) * self.u,
+            carried_to: a.carried_to.max(b.carried_to),
             s: a.s + (b.s - a.s) * self.u,
             observed: self.u == 0.0 && a.observed,
         }
@@ -133,14 +150,7 @@ mod tests {
     use super::*;
 
     fn line_path(n: usize) -> VecDeque<PathPoint> {
-        (0..n)
-            .map(|k| PathPoint {
-                t: k as f64,
-                p: DVec2::new(k as f64, 0.0),
-                s: k as f64 * 0.1,
-                observed: true,
-            })
-            .collect()
+        (0..n).map(|k| PathPoint::laid(k as f64, DVec2::new(k as f64, 0.0), k as f64 * 0.1, true)).collect()
     }
 
     #[test]
@@ -162,7 +172,7 @@ mod tests {
         let path: VecDeque<PathPoint> = pts
             .iter()
             .enumerate()
-            .map(|(k, &(x, y))| PathPoint { t: k as f64, p: DVec2::new(x, y), s: 0.0, observed: true })
+            .map(|(k, &(x, y))| PathPoint::laid(k as f64, DVec2::new(x, y), 0.0, true))
             .collect();
         let cut = find_cut(&path, DVec2::new(2.0, 1.0), DVec2::new(0.0, 1.0), 5.0).unwrap();
         assert_eq!(cut.index, 4);

@@ -47,6 +47,8 @@ use cut::{PathPoint, apply_cut, find_cut, find_cut_drifting, path_length};
 
 /// Fraction of the leader's label disagreement with robot 0 removed per sample.
 pub const LEADER_CONSENSUS_GAIN: f64 = 0.05;
+/// Longest step, s, in which [`CooperativeSampler::carry_paths`] carries a point.
+pub const CARRY_STEP: f64 = 1.0;
 /// Longest path kept when cuts keep failing (e.g. right after a dropout).
 pub const MAX_PATH_POINTS: usize = 20_000;
 
@@ -105,6 +107,7 @@ impl RobotSampler {
     }
 }
 
+#[derive(Debug, Clone)]
 pub struct CooperativeSampler {
     robots: Vec<RobotSampler>,
     /// When each sample of the last step's output reaches the estimator (`None`: its token was lost).
@@ -155,6 +158,29 @@ impl CooperativeSampler {
             settled_total: 0.0,
             enclosed_at: None,
             total_length: 0.0,
+        }
+    }
+
+    /// Carry every path point with the water to `now`, from the time it was last
+    /// carried to, by midpoint steps of at most [`CARRY_STEP`]. A path is swept
+    /// over minutes, and a flow that stretches the patch stretches the boundary
+    /// behind the robot too: measured along the path as it was laid, ℓ_i and the
+    /// labels fall behind the boundary as it is now, and the cuts are made where
+    /// the boundary was. The samples stay where they were taken.
+    pub fn carry_paths(&mut self, now: f64, current: &dyn Fn(DVec2, f64) -> DVec2) {
+        for point in self.robots.iter_mut().flat_map(|r| r.path.iter_mut()) {
+            let span = now - point.carried_to;
+            if span <= 0.0 {
+                continue;
+            }
+            let steps = (span / CARRY_STEP).ceil();
+            let dt = span / steps;
+            for k in 0..steps as usize {
+                let t = point.carried_to + k as f64 * dt;
+                let mid = point.p + current(point.p, t) * (0.5 * dt);
+                point.p += current(mid, t + 0.5 * dt) * dt;
+            }
+            point.carried_to = now;
         }
     }
 
@@ -210,15 +236,19 @@ impl CooperativeSampler {
 
     /// One sample period at `now`. Returns the samples that now carry an s, for the
     /// estimator; [`CooperativeSampler::ready_times`] says when each gets there.
+    /// One sample period: take the observations, cut the paths and label.
+    /// With `current`, the water's velocity v(p, t) as the fleet knows it, every
+    /// path point is first carried to `now` ([`Self::carry_paths`]).
     pub fn step(
         &mut self,
         now: f64,
         observations: &[Option<Observation>],
         ring: &mut RingNetwork,
         events: &mut Vec<SamplingEvent>,
+        current: Option<&dyn Fn(DVec2, f64) -> DVec2>,
     ) -> Vec<(usize, Sample)> {
         self.ready.clear();
-        let out = self.step_inner(now, observations, ring, events);
+        let out = self.step_inner(now, observations, ring, events, current);
         if self.ready.len() != out.len() {
             self.ready.resize(out.len(), Some(now));
         }
@@ -231,6 +261,7 @@ impl CooperativeSampler {
         observations: &[Option<Observation>],
         ring: &mut RingNetwork,
         events: &mut Vec<SamplingEvent>,
+        current: Option<&dyn Fn(DVec2, f64) -> DVec2>,
     ) -> Vec<(usize, Sample)> {
         let members: Vec<usize> = ring.members().to_vec();
         let mut new_points: Vec<usize> = Vec::new();
@@ -251,7 +282,7 @@ impl CooperativeSampler {
                     Some(prev) if enclosed && total > 0.0 => prev.s + prev.p.distance(obs.p) / total,
                     _ => f64::NAN,
                 };
-                r.path.push_back(PathPoint { t: obs.t, p: obs.p, s, observed: true });
+                r.path.push_back(PathPoint::laid(obs.t, obs.p, s, true));
                 if r.path.len() > MAX_PATH_POINTS {
                     r.path.pop_front();
                 }
@@ -259,6 +290,9 @@ impl CooperativeSampler {
                 new_points.push(i);
                 ring.send(i, ring.successor(i), FORWARD_BYTES, now);
             }
+        }
+        if let Some(current) = current {
+            self.carry_paths(now, current);
         }
         if members.len() < 2 {
             return self.step_alone(&members, &new_points, events);
@@ -536,7 +570,7 @@ impl CooperativeSampler {
         };
         let last = &mut r.path[n - 1];
         last.s = s;
-        Some(Sample { t: last.t, s, p: last.p })
+        Some(Sample { t: last.t, s, p: last.laid })
     }
 
     /// A lone robot (n = 1, or the last one left) encloses when its path closes on itself.
@@ -649,7 +683,7 @@ impl CooperativeSampler {
             }
             // Interpolated cut points are not samples.
             for pt in r.path.iter().filter(|pt| pt.observed) {
-                out.push((i, Sample { t: pt.t, s: pt.s, p: pt.p }));
+                out.push((i, Sample { t: pt.t, s: pt.s, p: pt.laid }));
             }
             offset += r.length;
         }
@@ -669,4 +703,53 @@ fn circulate(ring: &mut RingNetwork, start: usize, bytes: usize, t: f64) -> Opti
         at = next;
     }
     ring.relay(&hops, bytes, t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A pure strain, v = (a x, −a y): a point at (x, y) is at (x eᵃᵗ, y e⁻ᵃᵗ) t seconds on.
+    const STRAIN: f64 = 0.02;
+    fn strain(p: DVec2, _t: f64) -> DVec2 {
+        DVec2::new(STRAIN * p.x, -STRAIN * p.y)
+    }
+
+    fn sampler_with_path(points: &[(f64, DVec2)]) -> CooperativeSampler {
+        let mut s = CooperativeSampler::new(1, 5.0);
+        s.robots[0].path = points.iter().map(|&(t, p)| PathPoint::laid(t, p, f64::NAN, true)).collect();
+        s
+    }
+
+    #[test]
+    fn carried_paths_follow_the_flow_and_keep_where_they_were_laid() {
+        let laid =
+            [(0.0, DVec2::new(10.0, 5.0)), (7.5, DVec2::new(-4.0, 8.0)), (20.0, DVec2::new(3.0, -6.0))];
+        let mut s = sampler_with_path(&laid);
+        s.carry_paths(30.0, &strain);
+        for (point, &(t, p)) in s.robots[0].path.iter().zip(&laid) {
+            let age = 30.0 - t;
+            let exact = DVec2::new(p.x * (STRAIN * age).exp(), p.y * (-STRAIN * age).exp());
+            // Midpoint steps of at most 1 s: an error of about (a·dt)³/6 of a step's travel.
+            assert!(point.p.distance(exact) < 1e-4 * exact.length(), "{:?} against {exact:?}", point.p);
+            assert_eq!(point.laid, p);
+            assert_eq!(point.carried_to, 30.0);
+        }
+    }
+
+    #[test]
+    fn a_path_carried_late_catches_up_in_the_same_steps() {
+        let laid = [(0.0, DVec2::new(10.0, 5.0)), (3.0, DVec2::new(-4.0, 8.0))];
+        let (mut at_once, mut every_second) = (sampler_with_path(&laid), sampler_with_path(&laid));
+        at_once.carry_paths(12.0, &strain);
+        for now in 1..=12 {
+            every_second.carry_paths(now as f64, &strain);
+        }
+        let first = |s: &CooperativeSampler| s.robots[0].path.iter().map(|q| q.p).collect::<Vec<_>>();
+        assert_eq!(first(&at_once), first(&every_second));
+        // Carrying to a time already reached moves nothing.
+        let before = first(&at_once);
+        at_once.carry_paths(12.0, &strain);
+        assert_eq!(first(&at_once), before);
+    }
 }

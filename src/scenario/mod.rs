@@ -146,6 +146,14 @@ impl Scenario {
                  \"polynomial\", \"dynamics\", \"motion\" and \"kalman\"",
             ));
         }
+        if self.sampling.labels == LabelSource::Carried && self.sensing.current_noise.is_none() {
+            return Err(InputError::arg(
+                "sampling.labels",
+                "\"carried\" carries the paths by the current the fleet fits to its meters' readings, so \
+                 it needs a current meter: set [sensing] current_noise (m/s); without one the allowed \
+                 sources are \"ring\" and \"truth\"",
+            ));
+        }
         self.faults.validate(self.fleet.robots).map_err(|e| e.within("faults"))?;
         self.network
             .validate(self.fleet.robots, self.faults.message_loss)

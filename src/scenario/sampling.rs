@@ -21,6 +21,10 @@ pub enum LabelSource {
     /// The ring's parameterization by arc length (Sec. 3, eq. 5; default).
     #[default]
     Ring,
+    /// The ring's, measured along the paths as the water has carried them since
+    /// they were laid, by the current the fleet fits to its meters' readings
+    /// (needs `[sensing] current_noise`).
+    Carried,
     /// The true arc-length position on the boundary: a diagnostic that switches
     /// label errors off (the error breakdown in README).
     Truth,

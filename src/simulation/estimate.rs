@@ -26,7 +26,7 @@ use crate::comms::RingNetwork;
 use crate::estimation::baseline::last_lap_polygon;
 use crate::estimation::curve::fourier_curve;
 use crate::estimation::dynamics::{CoefficientDynamics, Method};
-use crate::estimation::flow::{FlowReading, FlowWindow, Frame};
+use crate::estimation::flow::{FlowField, FlowReading, FlowWindow, Frame};
 use crate::estimation::fusion::{FleetEstimator, FusedPair};
 use crate::estimation::gps_bias::RelativeBias;
 use crate::estimation::kalman::{CoefficientFilter, Motion};
@@ -180,10 +180,15 @@ pub struct EstimationStage {
     last_degree: Option<(usize, bool)>,
     /// Whether the learned motion restarts when the fit's degree changes.
     restart_on_degree: bool,
-    /// Per robot, its current meter's recent readings (`forecast_model = "advect"`).
+    /// Per robot, its current meter's recent readings (`[sensing] current_noise`),
+    /// which the passes fuse into the fitted current.
     flow: Option<Vec<FlowWindow>>,
+    /// Whether the forecast carries the estimate through the fitted current.
+    advect: bool,
     /// The last estimate's centre and size, which frame the next pass's flow.
     flow_extent: Option<(DVec2, f64)>,
+    /// The current fitted at the last tick to the readings the newest pass brought home.
+    fitted_flow: Option<FlowField>,
 }
 
 impl EstimationStage {
@@ -239,9 +244,10 @@ impl EstimationStage {
             baseline: None,
             last_degree: None,
             restart_on_degree: matches!(e.forecast_model, ForecastModel::Motion | ForecastModel::Kalman),
-            flow: (e.forecast_model == ForecastModel::Advect)
-                .then(|| vec![FlowWindow::new(e.flow_window); s.robots()]),
+            advect: e.forecast_model == ForecastModel::Advect,
+            flow: s.sensing.current_noise.is_some().then(|| vec![FlowWindow::new(e.flow_window); s.robots()]),
             flow_extent: None,
+            fitted_flow: None,
         }
     }
 
@@ -319,14 +325,22 @@ impl EstimationStage {
                 b.update(&e.fit, ring.members());
             }
         }
+        // The flow the newest pass brought home, fitted whether or not this tick's
+        // estimate is withheld: the paths are carried by it all the same.
+        self.fitted_flow = self.flow.as_ref().and_then(|_| {
+            let fused = self.newest.as_ref().and_then(|a| a.pass.fusion.flow.as_ref())?;
+            fused.pair.solve(fused.frame)
+        });
         if let (Some(_), Some(e)) = (&self.flow, &mut self.current) {
             let b = e.fit.coefficients_at(e.at);
             let centre = DVec2::from(b[0]);
             let scale = e.curve.iter().map(|p| p.distance(centre)).fold(0.0, f64::max).max(1e-6);
             self.flow_extent = Some((centre, scale));
-            // The flow the estimate's pass brought home; without one, the estimate held.
-            let fused = self.newest.as_ref().and_then(|a| a.pass.fusion.flow.as_ref());
-            let (coefficients, spread, method) = match fused.and_then(|f| f.pair.solve(f.frame)) {
+        }
+        if let (true, Some(e)) = (self.advect, &mut self.current) {
+            let b = e.fit.coefficients_at(e.at);
+            // Without a fitted flow, the estimate held.
+            let (coefficients, spread, method) = match &self.fitted_flow {
                 // The readings' scatter about v(p), carried over the horizon.
                 Some(flow) => (
                     flow.carry(e.fit.basis(), &b, e.at, self.horizon),
@@ -557,6 +571,11 @@ impl EstimationStage {
     /// This tick's estimate, if one was made.
     pub fn current(&self) -> Option<&Estimate> {
         self.current.as_ref()
+    }
+
+    /// The water's flow as the fleet last fitted it (`forecast_model = "advect"`).
+    pub fn fitted_flow(&self) -> Option<&FlowField> {
+        self.fitted_flow.as_ref()
     }
 
     pub fn baseline(&self) -> Option<&[DVec2]> {

@@ -313,6 +313,7 @@ impl Simulation {
                 &mut self.ring,
                 &self.active,
                 &mut self.events,
+                self.estimation.fitted_flow(),
             );
             let start = self.times.charge(Stage::Sampling, start);
             if !labelled.is_empty() {

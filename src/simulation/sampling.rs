@@ -9,10 +9,11 @@ use super::fleet::Fleet;
 use super::sensing::SensingStage;
 use crate::comms::RingNetwork;
 use crate::estimation::Sample;
+use crate::estimation::flow::FlowField;
 use crate::field::BoundaryField;
 use crate::geometry::DVec2;
 use crate::sampling::{CooperativeSampler, Observation, SamplingEvent};
-use crate::scenario::{BoundaryVelocity, SamplingMode, Scenario};
+use crate::scenario::{BoundaryVelocity, LabelSource, SamplingMode, Scenario};
 
 /// Sample periods a robot may miss before it leaves the piecewise boundary (see
 /// `CooperativeSampler::with_max_gap`).
@@ -23,7 +24,17 @@ const MAX_MISSED_PERIODS: f64 = 4.0;
 const MAX_MISSED_CROSSING_PERIODS: f64 = 15.0;
 
 pub struct SamplingStage {
+    /// The ring's protocol on the paths as laid: enclosure, cuts, ℓ_i (which the
+    /// spacing law and its metrics read) and, unless `labeller` is set, the labels.
     sampler: CooperativeSampler,
+    /// With `[sampling] labels = "carried"`, the same protocol run on the paths as
+    /// the fitted current carries them: the samples take its labels. It starts as
+    /// a copy of `sampler` once the fleet has fitted a current. The spacing
+    /// stays on the laid paths: steered by the carried ℓ_i, which grow as the patch
+    /// stretches, the boats lost their spacing on the long runs (advected-dye to
+    /// 900 s with a 600-sample window, seeds 0–4: δ mean 11.7 %, against 6.2 %).
+    labeller: Option<CooperativeSampler>,
+    carried_labels: bool,
     zdot_mode: BoundaryVelocity,
     mode: SamplingMode,
     last_fix: Vec<Option<(f64, DVec2)>>,
@@ -60,6 +71,8 @@ impl SamplingStage {
         };
         let sampler = sampler.with_max_gap(missed * s.sample_period);
         Self {
+            labeller: None,
+            carried_labels: s.sampling.labels == LabelSource::Carried,
             sampler,
             zdot_mode: s.boundary_velocity(),
             mode: s.sampling.mode,
@@ -76,7 +89,9 @@ impl SamplingStage {
 
     /// One sample period at `t`. Returns (robot, sample) for every sample that now
     /// carries an s and whose label has reached the estimator (at once on the ideal
-    /// network; a robot's samples arrive in the order they were taken).
+    /// network; a robot's samples arrive in the order they were taken). `current`
+    /// is the fleet's latest fit of the water's flow, which carries the labeller's
+    /// paths.
     // The stage reads the simulation's parts it needs, each passed as itself.
     #[allow(clippy::too_many_arguments)]
     pub fn step(
@@ -88,6 +103,7 @@ impl SamplingStage {
         ring: &mut RingNetwork,
         active: &[bool],
         events: &mut Vec<Event>,
+        current: Option<&FlowField>,
     ) -> Vec<(usize, Sample)> {
         let n = self.last_fix.len();
         let mut obs: Vec<Option<Observation>> = vec![None; n];
@@ -105,7 +121,18 @@ impl SamplingStage {
         }
         let mut sampling_events = Vec::new();
         let was_enclosed = self.sampler.enclosed_at().is_some();
-        let labelled = self.sampler.step(t, &obs, ring, &mut sampling_events);
+        if self.carried_labels && self.labeller.is_none() && current.is_some() {
+            self.labeller = Some(self.sampler.clone());
+        }
+        let mut labelled = self.sampler.step(t, &obs, ring, &mut sampling_events, None);
+        if let Some(labeller) = &mut self.labeller {
+            // Its exchanges go over the ring too: the sampling protocol's messages
+            // counted twice, a few hundred bytes a second against the fusion's tens
+            // of kilobytes.
+            let carry = current.map(|f| move |p: DVec2, t: f64| f.at_time(p, t));
+            let carry = carry.as_ref().map(|f| f as &dyn Fn(DVec2, f64) -> DVec2);
+            labelled = labeller.step(t, &obs, ring, &mut Vec::new(), carry);
+        }
         if was_enclosed {
             // Counted when they get their s, not when the token delivers it: the share
             // is of this period's samples.
@@ -127,7 +154,7 @@ impl SamplingStage {
     /// Of the samples labelled now and those still in transit, the ones whose
     /// label has arrived by `t`, each robot's in order.
     fn deliver(&mut self, t: f64, labelled: Vec<(usize, Sample)>) -> Vec<(usize, Sample)> {
-        let ready = self.sampler.ready_times();
+        let ready = self.labeller.as_ref().unwrap_or(&self.sampler).ready_times();
         if self.in_transit.is_empty() && ready.iter().all(|r| *r == Some(t)) {
             return labelled;
         }
