@@ -5,7 +5,7 @@ mod common;
 
 use boundary_fleet::recording::entities;
 use boundary_fleet::recording::inspect::read_rrd;
-use boundary_fleet::scenario::{BoundaryConfig, ForecastModel};
+use boundary_fleet::scenario::{BoundaryConfig, ForecastModel, LabelSource};
 use boundary_fleet::simulation::Summary;
 
 #[test]
@@ -34,7 +34,8 @@ fn short_run_of_each_shipped_scenario_writes_a_readable_rrd() {
         let contents = read_rrd(&rrd).unwrap_or_else(|e| panic!("{name}: {e}"));
         let with_flow = matches!(s.boundary, BoundaryConfig::Advected { .. });
         let carried = s.estimator.forecast_model == ForecastModel::Advect;
-        for e in entities::expected(s.robots(), with_flow, carried) {
+        let carried_labels = s.sampling.labels == LabelSource::Carried;
+        for e in entities::expected(s.robots(), with_flow, carried, carried_labels) {
             assert!(
                 contents.entities.contains(&e),
                 "{name}: missing entity {e}; has {:?}",

@@ -11,6 +11,8 @@
 //!   boats/<i>/path              the boat's recent path
 //!   samples                     the estimator's window samples, coloured by robot
 //!   piecewise/<i>               the cut polyline P'_i
+//!   piecewise_carried/<i>       with `labels = "carried"`: P'_i on the path as the fitted
+//!                               current carried it, which the labels measure
 //!   flow                        current arrows on a grid (advected kind)
 //! metrics/
 //!   delta                       δ, eq. 19, of the full model
@@ -62,6 +64,9 @@ pub fn boat_path(i: usize) -> String {
 pub fn piecewise(i: usize) -> String {
     format!("world/piecewise/{i}")
 }
+pub fn piecewise_carried(i: usize) -> String {
+    format!("world/piecewise_carried/{i}")
+}
 pub fn tracking_error(i: usize) -> String {
     format!("metrics/tracking_error/{i}")
 }
@@ -74,6 +79,7 @@ pub struct BoatEntities {
     pub body: String,
     pub path: String,
     pub piecewise: String,
+    pub piecewise_carried: String,
     pub tracking_error: String,
     pub distribution_error: String,
 }
@@ -84,6 +90,7 @@ impl BoatEntities {
             body: boat(i),
             path: boat_path(i),
             piecewise: piecewise(i),
+            piecewise_carried: piecewise_carried(i),
             tracking_error: tracking_error(i),
             distribution_error: distribution_error(i),
         }
@@ -91,8 +98,14 @@ impl BoatEntities {
 }
 
 /// Every entity a run with `robots` boats logs (the flow only for the advected kind,
-/// the carried estimate only with the `advect` forecast).
-pub fn expected(robots: usize, with_flow: bool, with_carried: bool) -> Vec<String> {
+/// the carried estimate only with the `advect` forecast, the carried polylines only
+/// with carried labels).
+pub fn expected(
+    robots: usize,
+    with_flow: bool,
+    with_carried: bool,
+    with_carried_labels: bool,
+) -> Vec<String> {
     let mut v: Vec<String> = [
         TRUE_BOUNDARY,
         ESTIMATE,
@@ -119,6 +132,9 @@ pub fn expected(robots: usize, with_flow: bool, with_carried: bool) -> Vec<Strin
     }
     if with_carried {
         v.push(CARRIED.to_string());
+    }
+    if with_carried_labels {
+        v.extend((0..robots).map(piecewise_carried));
     }
     v
 }

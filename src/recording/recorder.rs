@@ -31,6 +31,8 @@ pub struct BoatFrame {
     pub thrusters: [(DVec2, f64); 2],
     pub path: Vec<DVec2>,
     pub piecewise: Vec<DVec2>,
+    /// P'_i as the labels measure it, where that is another path (`labels = "carried"`).
+    pub piecewise_carried: Option<Vec<DVec2>>,
     pub tracking_error: f64,
     pub distribution_error: Option<f64>,
 }
@@ -71,6 +73,8 @@ struct BoatEntities {
     body: Entity,
     path: Entity,
     piecewise: Entity,
+    /// Made when first drawn, so that runs without carried labels have no such entity.
+    piecewise_carried: Option<Entity>,
     tracking_error: Entity,
     distribution_error: Entity,
 }
@@ -82,6 +86,7 @@ impl BoatEntities {
             body: columns.entity(&paths.body),
             path: columns.entity(&paths.path),
             piecewise: columns.entity(&paths.piecewise),
+            piecewise_carried: None,
             tracking_error: columns.entity(&paths.tracking_error),
             distribution_error: columns.entity(&paths.distribution_error),
         }
@@ -321,6 +326,10 @@ impl Recorder {
         }
         for (i, boat) in boats.iter().enumerate() {
             let Some(b) = boat else { continue };
+            if b.piecewise_carried.is_some() && self.boat_entities[i].piecewise_carried.is_none() {
+                let path = ent::piecewise_carried(i);
+                self.boat_entities[i].piecewise_carried = Some(self.columns.entity(&path));
+            }
             let entities = self.boat_entities[i];
             let color = robot_color(i);
             let (s, c) = b.heading.sin_cos();
@@ -356,6 +365,12 @@ impl Recorder {
                 entities.piecewise,
                 Drawing::Strips { strips: &strips, colors: &[color], radii: &radii },
             );
+            if let (Some(entity), Some(carried)) = (entities.piecewise_carried, &b.piecewise_carried) {
+                let strips = [Strip::open(carried)];
+                let radii = [Radius::new_ui_points(1.5)];
+                let colors = [robot_color_alpha(i, 170)];
+                self.draw_to(entity, Drawing::Strips { strips: &strips, colors: &colors, radii: &radii });
+            }
             if b.tracking_error.is_finite() {
                 self.draw_to(entities.tracking_error, Drawing::Scalar(b.tracking_error));
             }

@@ -136,6 +136,7 @@ fn boat_frames(sim: &Simulation) -> Vec<Option<BoatFrame>> {
                 thrusters: [(port, thrust.port / max_thrust), (starboard, thrust.starboard / max_thrust)],
                 path: sim.trail(i).collect(),
                 piecewise: sim.sampler().path(i).collect(),
+                piecewise_carried: sim.label_sampler().map(|s| s.path(i).collect()),
                 tracking_error: tick.distances[i].unwrap_or(f64::NAN),
                 distribution_error: in_ring.and_then(|k| tick.distribution.get(k).copied()),
             })

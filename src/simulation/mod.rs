@@ -619,6 +619,12 @@ impl Simulation {
         self.sampling.sampler()
     }
 
+    /// The sampler whose labels the samples take, where it is not [`Self::sampler`]
+    /// (`labels = "carried"`, once a current has been fitted).
+    pub fn label_sampler(&self) -> Option<&CooperativeSampler> {
+        self.sampling.labeller()
+    }
+
     /// Robot i's true positions at its recent samples (`[recording] trail` seconds).
     pub fn trail(&self, i: usize) -> impl Iterator<Item = DVec2> + '_ {
         self.sampling.trail(i)

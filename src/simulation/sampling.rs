@@ -217,6 +217,10 @@ impl SamplingStage {
         &self.sampler
     }
 
+    pub fn labeller(&self) -> Option<&CooperativeSampler> {
+        self.labeller.as_ref()
+    }
+
     pub fn trail(&self, i: usize) -> impl Iterator<Item = DVec2> + '_ {
         self.trails[i].iter().copied()
     }
