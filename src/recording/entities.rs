@@ -79,7 +79,6 @@ pub struct BoatEntities {
     pub body: String,
     pub path: String,
     pub piecewise: String,
-    pub piecewise_carried: String,
     pub tracking_error: String,
     pub distribution_error: String,
 }
@@ -90,7 +89,6 @@ impl BoatEntities {
             body: boat(i),
             path: boat_path(i),
             piecewise: piecewise(i),
-            piecewise_carried: piecewise_carried(i),
             tracking_error: tracking_error(i),
             distribution_error: distribution_error(i),
         }

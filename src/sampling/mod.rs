@@ -236,7 +236,6 @@ impl CooperativeSampler {
 
     /// One sample period at `now`. Returns the samples that now carry an s, for the
     /// estimator; [`CooperativeSampler::ready_times`] says when each gets there.
-    /// One sample period: take the observations, cut the paths and label.
     /// With `current`, the water's velocity v(p, t) as the fleet knows it, every
     /// path point is first carried to `now` ([`Self::carry_paths`]).
     pub fn step(

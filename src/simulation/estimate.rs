@@ -573,7 +573,7 @@ impl EstimationStage {
         self.current.as_ref()
     }
 
-    /// The water's flow as the fleet last fitted it (`forecast_model = "advect"`).
+    /// The water's flow as the fleet last fitted it (where the boats have current meters).
     pub fn fitted_flow(&self) -> Option<&FlowField> {
         self.fitted_flow.as_ref()
     }
