@@ -147,6 +147,22 @@ fn carried_labels_cut_the_advected_patchs_error() {
 }
 
 #[test]
+fn carried_labels_in_still_water_are_warned_of() {
+    // recorded-dye's tank has no current: with meters added, the current the fleet
+    // fits is their noise, and carrying the paths by it makes the labels worse
+    // (measured: δ 1.88 → 4.63 % over the full run). The shipped advected-dye, whose
+    // water moves the patch, does not warn (`a_fleet_that_loses_its_spacing_for_long_says_so`).
+    let mut s = common::scenario("recorded-dye");
+    s.sensing.current_noise = Some(0.03);
+    s.sampling.labels = LabelSource::Carried;
+    s.duration = 120.0;
+    let out = runner::run(&s, &RunOptions::default()).unwrap();
+    let weak: Vec<&String> = out.warnings.iter().filter(|w| w.contains("current meters' noise")).collect();
+    assert_eq!(weak.len(), 1, "{:?}", out.warnings);
+    assert!(weak[0].contains("sampling.labels"), "{}", weak[0]);
+}
+
+#[test]
 fn relabelling_cuts_the_advected_patchs_error() {
     // advected-dye as shipped before its labels were carried (the ring's labels, a
     // 600-sample window, λ = 0.995), with the ring's labels pulled halfway to the

@@ -224,7 +224,7 @@ impl FlowPair {
         let quad = (a.transpose() * &self.gram * &a).trace();
         let residual = (self.sum_sq - 2.0 * cross + quad).max(0.0);
         let rms = (residual / (2.0 * self.count as f64)).sqrt();
-        Some(FlowField { frame, a, rms })
+        Some(FlowField { frame, a, rms, readings: self.count })
     }
 }
 
@@ -235,6 +235,8 @@ pub struct FlowField {
     a: DMatrix<f64>,
     /// The readings' RMS residual about the fit, per coordinate, m/s.
     pub rms: f64,
+    /// How many readings it was fitted to.
+    pub readings: usize,
 }
 
 impl FlowField {
@@ -245,6 +247,12 @@ impl FlowField {
     pub fn carried(&self, p: DVec2, t0: f64, horizon: f64) -> DVec2 {
         let mid = p + self.at_time(p, t0) * (0.5 * horizon);
         p + self.at_time(mid, t0 + 0.5 * horizon) * horizon
+    }
+
+    /// About how far the fitted velocity may be off where the readings were, m/s:
+    /// the readings' scatter over the root of the readings per term.
+    pub fn uncertainty(&self) -> f64 {
+        self.rms * (Frame::len() as f64 / self.readings.max(1) as f64).sqrt()
     }
 
     /// v(p) at the frame's reference time.

@@ -20,6 +20,37 @@ pub const SPACING_LOST_SHARE: f64 = 1.0;
 /// to 900 s) for over 270 s.
 pub const SPACING_LOST_S: f64 = 60.0;
 
+/// With carried labels, a run whose fitted current at the boats was within twice its
+/// own uncertainty for more than this share of the sample periods warns: its paths
+/// were carried by the meters' noise.
+pub const WEAK_CURRENT_SHARE: f64 = 0.5;
+
+/// With carried labels: how strong the fitted current was at the boats, period by
+/// period, against its own uncertainty.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct CurrentWatch {
+    periods: usize,
+    weak: usize,
+    speed: f64,
+    uncertainty: f64,
+}
+
+impl CurrentWatch {
+    /// One period's mean fitted speed at the boats and the fit's uncertainty, m/s.
+    pub fn observe(&mut self, speed: f64, uncertainty: f64) {
+        self.periods += 1;
+        self.weak += usize::from(speed < 2.0 * uncertainty);
+        self.speed += speed;
+        self.uncertainty += uncertainty;
+    }
+
+    /// (share of weak periods, mean speed, mean uncertainty), once a period is seen.
+    pub fn weak(&self) -> Option<(f64, f64, f64)> {
+        let n = self.periods as f64;
+        (self.periods > 0).then(|| (self.weak as f64 / n, self.speed / n, self.uncertainty / n))
+    }
+}
+
 /// A change [`SpacingWatch::observe`] reports.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SpacingChange {
@@ -91,6 +122,8 @@ pub struct Health<'a> {
     /// From [`SpacingWatch::lost`], and the robots left.
     pub spacing_lost: Option<(f64, f64)>,
     pub robots: usize,
+    /// From [`CurrentWatch::weak`], with carried labels.
+    pub weak_current: Option<(f64, f64, f64)>,
 }
 
 impl Health<'_> {
@@ -131,6 +164,15 @@ impl Health<'_> {
                 self.robots
             ));
         }
+        if let Some((share, speed, uncertainty)) = self.weak_current.filter(|w| w.0 > WEAK_CURRENT_SHARE) {
+            out.push(format!(
+                "{file}: sampling.labels: in {:.0}% of the sample periods the fitted current at the boats \
+                 ({speed:.3} m/s on average) was within twice its own uncertainty ({uncertainty:.3} m/s), so the \
+                 paths were carried mostly by the current meters' noise; where the water barely moves, the \
+                 ring's labels (\"ring\") do better",
+                100.0 * share
+            ));
+        }
         out
     }
 }
@@ -151,6 +193,7 @@ mod tests {
             window_s: 66.5,
             spacing_lost: None,
             robots: 3,
+            weak_current: None,
         }
     }
 
@@ -194,6 +237,32 @@ mod tests {
                  its place; more robots or a higher fleet.speed help)"
             ]
         );
+    }
+
+    #[test]
+    fn a_current_within_its_own_noise_is_warned_of() {
+        let mut watch = CurrentWatch::default();
+        assert_eq!(watch.weak(), None);
+        // Two periods of 0.010 m/s against 0.008 (weak), one of 0.1 against 0.01.
+        watch.observe(0.010, 0.008);
+        watch.observe(0.010, 0.008);
+        watch.observe(0.1, 0.01);
+        let (share, speed, uncertainty) = watch.weak().unwrap();
+        assert!((share - 2.0 / 3.0).abs() < 1e-12 && (speed - 0.04).abs() < 1e-12);
+        assert!((uncertainty - 0.026 / 3.0).abs() < 1e-12);
+        let h = Health { weak_current: watch.weak(), ..health(1000, 1000, 10) };
+        assert_eq!(
+            h.warnings(),
+            vec![
+                "s.toml: sampling.labels: in 67% of the sample periods the fitted current at the boats (0.040 m/s \
+                 on average) was within twice its own uncertainty (0.009 m/s), so the paths were carried mostly by \
+                 the current meters' noise; where the water barely moves, the ring's labels (\"ring\") do better"
+            ]
+        );
+        // A strong current, most of the time: no warning.
+        watch.observe(0.1, 0.01);
+        watch.observe(0.1, 0.01);
+        assert!(Health { weak_current: watch.weak(), ..health(1000, 1000, 10) }.warnings().is_empty());
     }
 
     #[test]

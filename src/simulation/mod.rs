@@ -725,6 +725,7 @@ impl Simulation {
                 * self.scenario.sample_period,
             spacing_lost: self.spacing.lost(),
             robots: self.ring.len(),
+            weak_current: self.sampling.weak_current(),
         }
     }
 

@@ -6,6 +6,7 @@ use std::collections::VecDeque;
 
 use super::event::Event;
 use super::fleet::Fleet;
+use super::health::CurrentWatch;
 use super::sensing::SensingStage;
 use crate::comms::RingNetwork;
 use crate::estimation::Sample;
@@ -35,6 +36,8 @@ pub struct SamplingStage {
     /// 900 s with a 600-sample window, seeds 0–4: δ mean 11.7 %, against 6.2 %).
     labeller: Option<CooperativeSampler>,
     carried_labels: bool,
+    /// How strong the current carrying the labeller's paths was.
+    current_watch: CurrentWatch,
     zdot_mode: BoundaryVelocity,
     mode: SamplingMode,
     last_fix: Vec<Option<(f64, DVec2)>>,
@@ -73,6 +76,7 @@ impl SamplingStage {
         Self {
             labeller: None,
             carried_labels: s.sampling.labels == LabelSource::Carried,
+            current_watch: CurrentWatch::default(),
             sampler,
             zdot_mode: s.boundary_velocity(),
             mode: s.sampling.mode,
@@ -129,6 +133,14 @@ impl SamplingStage {
             // Its exchanges go over the ring too: the sampling protocol's messages
             // counted twice, a few hundred bytes a second against the fusion's tens
             // of kilobytes.
+            if let Some(f) = current {
+                let fixes: Vec<DVec2> = obs.iter().flatten().map(|o| o.p).collect();
+                if !fixes.is_empty() {
+                    let speed =
+                        fixes.iter().map(|&p| f.at_time(p, t).length()).sum::<f64>() / fixes.len() as f64;
+                    self.current_watch.observe(speed, f.uncertainty());
+                }
+            }
             let carry = current.map(|f| move |p: DVec2, t: f64| f.at_time(p, t));
             let carry = carry.as_ref().map(|f| f as &dyn Fn(DVec2, f64) -> DVec2);
             labelled = labeller.step(t, &obs, ring, &mut Vec::new(), carry);
@@ -219,6 +231,12 @@ impl SamplingStage {
 
     pub fn labeller(&self) -> Option<&CooperativeSampler> {
         self.labeller.as_ref()
+    }
+
+    /// With carried labels: (share of periods the current was weak, its mean speed
+    /// and uncertainty), see [`CurrentWatch`].
+    pub fn weak_current(&self) -> Option<(f64, f64, f64)> {
+        self.current_watch.weak()
     }
 
     pub fn trail(&self, i: usize) -> impl Iterator<Item = DVec2> + '_ {
