@@ -236,7 +236,7 @@ pub struct FlowField {
     /// The readings' RMS residual about the fit, per coordinate, m/s.
     pub rms: f64,
     /// How many readings it was fitted to.
-    pub readings: usize,
+    readings: usize,
 }
 
 impl FlowField {

@@ -183,7 +183,8 @@ pub struct EstimationStage {
     /// Per robot, its current meter's recent readings (`[sensing] current_noise`),
     /// which the passes fuse into the fitted current.
     flow: Option<Vec<FlowWindow>>,
-    /// Whether the forecast carries the estimate through the fitted current.
+    /// Whether the forecast carries the estimate through the fitted current (only
+    /// with `flow`: the model needs the meters).
     advect: bool,
     /// The last estimate's centre and size, which frame the next pass's flow.
     flow_extent: Option<(DVec2, f64)>,
@@ -336,24 +337,24 @@ impl EstimationStage {
             let centre = DVec2::from(b[0]);
             let scale = e.curve.iter().map(|p| p.distance(centre)).fold(0.0, f64::max).max(1e-6);
             self.flow_extent = Some((centre, scale));
-        }
-        if let (true, Some(e)) = (self.advect, &mut self.current) {
-            let b = e.fit.coefficients_at(e.at);
-            // Without a fitted flow, the estimate held.
-            let (coefficients, spread, method) = match &self.fitted_flow {
-                // The readings' scatter about v(p), carried over the horizon.
-                Some(flow) => (
-                    flow.carry(e.fit.basis(), &b, e.at, self.horizon),
-                    flow.rms * self.horizon,
-                    Method::Advection,
-                ),
-                None => (b, 0.0, Method::Persistence),
-            };
-            e.forecast_coefficients = coefficients;
-            e.forecast_spread = Some(spread);
-            e.forecast_method = method;
-            e.forecast = e.forecast(self.points);
-            e.forecast_band = e.widened(&e.band, spread);
+            // The "advect" forecast (which needs the meters); without a fitted flow,
+            // the estimate held.
+            if self.advect {
+                let (coefficients, spread, method) = match &self.fitted_flow {
+                    // The readings' scatter about v(p), carried over the horizon.
+                    Some(flow) => (
+                        flow.carry(e.fit.basis(), &b, e.at, self.horizon),
+                        flow.rms * self.horizon,
+                        Method::Advection,
+                    ),
+                    None => (b, 0.0, Method::Persistence),
+                };
+                e.forecast_coefficients = coefficients;
+                e.forecast_spread = Some(spread);
+                e.forecast_method = method;
+                e.forecast = e.forecast(self.points);
+                e.forecast_band = e.widened(&e.band, spread);
+            }
         }
         if let Some(d) = &mut self.dynamics {
             // The early fits of lowered degree jump when the degree changes. A full

@@ -133,17 +133,19 @@ impl SamplingStage {
             // Its exchanges go over the ring too: the sampling protocol's messages
             // counted twice, a few hundred bytes a second against the fusion's tens
             // of kilobytes.
-            if let Some(f) = current {
-                let fixes: Vec<DVec2> = obs.iter().flatten().map(|o| o.p).collect();
-                if !fixes.is_empty() {
-                    let speed =
-                        fixes.iter().map(|&p| f.at_time(p, t).length()).sum::<f64>() / fixes.len() as f64;
-                    self.current_watch.observe(speed, f.uncertainty());
+            labelled = match current {
+                Some(f) => {
+                    let (sum, fixes) = obs
+                        .iter()
+                        .flatten()
+                        .fold((0.0, 0), |(sum, k), o| (sum + f.at_time(o.p, t).length(), k + 1));
+                    if fixes > 0 {
+                        self.current_watch.observe(sum / fixes as f64, f.uncertainty());
+                    }
+                    labeller.step(t, &obs, ring, &mut Vec::new(), Some(&|p, t| f.at_time(p, t)))
                 }
-            }
-            let carry = current.map(|f| move |p: DVec2, t: f64| f.at_time(p, t));
-            let carry = carry.as_ref().map(|f| f as &dyn Fn(DVec2, f64) -> DVec2);
-            labelled = labeller.step(t, &obs, ring, &mut Vec::new(), carry);
+                None => labeller.step(t, &obs, ring, &mut Vec::new(), None),
+            };
         }
         if was_enclosed {
             // Counted when they get their s, not when the token delivers it: the share
