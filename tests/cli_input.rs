@@ -205,6 +205,12 @@ fn run_set_changes_a_key_and_checks_it_as_the_file_would() {
     let err = String::from_utf8_lossy(&out.stderr).to_string();
     assert_one_clear_line(&err, &path, "estimator.relabel");
     assert!(err.contains("must be a number between 0 and 1 (got 1.5)"), "{err}");
+    let boats = common::repo().join("scenarios/paper-analytic-boats.toml");
+    let out =
+        bin().arg("run").arg(&boats).args(["--set", "boat.avoid_distance=-1", "--quiet"]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_one_clear_line(&err, &boats, "boat.avoid_distance");
+    assert!(err.contains("(got -1)"), "{err}");
     // The measured-current forecast without a current meter to measure it.
     let out = run("estimator.forecast_model=advect");
     let err = String::from_utf8_lossy(&out.stderr).to_string();

@@ -5,7 +5,10 @@ mod common;
 
 use boundary_fleet::runner::{self, RunOptions};
 use boundary_fleet::scenario::{LostBoat, Scenario};
-use boundary_fleet::simulation::MetricRow;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use boundary_fleet::simulation::{Event, MetricRow, Observer, RunError, Simulation};
 
 /// A static circle of radius 20 m (an advected patch in still water).
 fn circle_scenario(extra: &str) -> String {
@@ -216,14 +219,72 @@ fn advected_dye_run_to_900_s_holds() {
     assert!(mean < 0.5 * out.baseline_delta.mean.unwrap(), "{:?}", out.baseline_delta);
 }
 
+/// Runs `s` step by step; returns the summary's δ (mean, max), the warnings, the
+/// give-way events, and the seconds any two boats spent within 1.2 hull lengths.
+fn run_counting_close_passes(s: &Scenario) -> ((f64, f64), Vec<String>, usize, f64) {
+    /// Counts the give-way events that reach the observers (the recording is one).
+    struct GiveWays(Arc<AtomicUsize>);
+    impl Observer for GiveWays {
+        fn on_event(&mut self, _: &Simulation, e: &Event) -> Result<(), RunError> {
+            if e.text.contains("gives way") {
+                self.0.fetch_add(1, Ordering::Relaxed);
+            }
+            Ok(())
+        }
+    }
+    let heard = Arc::new(AtomicUsize::new(0));
+    let mut sim = Simulation::new(s).unwrap();
+    sim.add_observer(Box::new(GiveWays(heard.clone())));
+    let length = sim.fleet().params().unwrap().length;
+    let mut close = 0.0;
+    while !sim.is_finished() {
+        sim.step().unwrap();
+        let n = sim.robots();
+        let near = (0..n).any(|i| {
+            (i + 1..n).any(|j| sim.true_state(i).position.distance(sim.true_state(j).position) < 1.2 * length)
+        });
+        if near {
+            close += s.dt;
+        }
+    }
+    let out = sim.finish().unwrap();
+    let gave_way = out.events.iter().filter(|e| e.text.contains("gives way")).count();
+    assert_eq!(heard.load(Ordering::Relaxed), gave_way, "every give-way event reaches the observers");
+    ((out.summary.delta.mean.unwrap(), out.summary.delta.max.unwrap()), out.warnings, gave_way, close)
+}
+
+#[test]
+fn boats_meeting_head_on_give_way_instead_of_jamming() {
+    // advected-dye's seed 5 run to 900 s. From about 615 s the patch folds into a
+    // filament, and two boats meet nose to nose on its banks. Without avoidance they
+    // push against each other, the current pressing them together, from about 650 s
+    // to the end: the spacing is never regained and δ reaches 346 %. Giving way, they
+    // pass, the fleet spreads again after 70 s, and δ is 7.71 / 30.9 % (README,
+    // "Keeping clear"). Measured without: 3.5 / 346 %, 250 s within 1.2 hull lengths.
+    let mut s = common::scenario("advected-dye");
+    (s.seed, s.duration) = (5, 900.0);
+    let ((mean, max), warnings, gave_way, close) = run_counting_close_passes(&s);
+    assert_eq!(close, 0.0, "no two boats within 1.2 hull lengths");
+    assert!(gave_way >= 2, "{gave_way} give-way events");
+    assert!(mean < 0.08 && max < 0.31, "δ {mean:.4} / {max:.4}");
+    let lost: Vec<&String> = warnings.iter().filter(|w| w.contains("lost their even spacing")).collect();
+    assert!(lost.len() == 1 && lost[0].contains("for 70 s from 620.0 s"), "{warnings:?}");
+
+    s.boat.avoid_distance = Some(0.0);
+    let ((_, max), _, gave_way, close) = run_counting_close_passes(&s);
+    assert_eq!(gave_way, 0);
+    assert!(close > 200.0 && max > 3.0, "{close} s close, δ max {max:.3}");
+}
+
 #[test]
 fn a_fleet_that_loses_its_spacing_for_long_says_so() {
-    // advected-dye's seed 5 run to 900 s: from about 600 s the stretched patch is too
-    // long and folded for three boats to keep evenly spread (README, "advected-dye's
-    // window, and long runs"), and δ reaches 138 %. Measured: the spacing lost from
-    // 627 s to the end. The shipped run, and seed 4 to 900 s, keep it.
+    // advected-dye's seed 5 run to 900 s without collision avoidance: two boats meet
+    // head-on on the folded patch and jam (see the next test), and δ reaches 346 %.
+    // Measured: the spacing lost from 627 s to the end. The shipped run, and seed 4
+    // to 900 s, keep it.
     let mut long = common::scenario("advected-dye");
     (long.seed, long.duration) = (5, 900.0);
+    long.boat.avoid_distance = Some(0.0);
     let out = runner::run(&long, &RunOptions::default()).unwrap();
     let lost: Vec<&String> = out.warnings.iter().filter(|w| w.contains("lost their even spacing")).collect();
     assert_eq!(lost.len(), 1, "{:?}", out.warnings);

@@ -54,7 +54,16 @@ pub struct BoatParams {
     pub speed_gain: f64,
     /// Yaw-rate loop gain, N m per rad/s.
     pub yaw_gain: f64,
+    /// Give way to a boat ahead that would pass closer than this, centre to centre,
+    /// m; 0: never (`control::avoidance`).
+    pub avoid_distance: f64,
 }
+
+/// The margin the field boats keep, in hull lengths, centre to centre (a fifth of a
+/// hull length of water between two hulls end to end). 1.0 and 1.1 let two Herons
+/// meeting head-on on `advected-dye`'s folded patch jam; 1.5 had the tank's boats,
+/// which never come within 1.8 hull lengths, give way on passes that were clear.
+const AVOID_HULL_LENGTHS: f64 = 1.2;
 
 impl BoatParams {
     /// A Clearpath-Heron-like field boat. Mass, size, thruster geometry, thrust
@@ -88,6 +97,7 @@ impl BoatParams {
             max_turn: 2.5,
             speed_gain: 60.0,
             yaw_gain: 25.0,
+            avoid_distance: AVOID_HULL_LENGTHS * 1.35,
         }
     }
 
@@ -119,6 +129,10 @@ impl BoatParams {
             max_turn: 2.5,
             speed_gain: 3.0,
             yaw_gain: 0.05,
+            // Off: lab boats in a tank bump. On a patch as small as their spacing,
+            // turning away from each other loses the patch (the recorded dye at half
+            // its size lost a boat at 35 s with 1.2 hull lengths).
+            avoid_distance: 0.0,
         }
     }
 
@@ -185,6 +199,7 @@ impl BoatParams {
             max_turn: 2.5,
             speed_gain: 170.0,
             yaw_gain: 130.0,
+            avoid_distance: AVOID_HULL_LENGTHS * length,
         }
     }
 
@@ -224,7 +239,8 @@ impl BoatParams {
             turn_rate,
             max_turn,
             speed_gain,
-            yaw_gain
+            yaw_gain,
+            avoid_distance
         );
         p.validate()?;
         Ok(p)
@@ -261,6 +277,7 @@ impl BoatParams {
         check_range("max_turn", self.max_turn, 0.05, std::f64::consts::PI)?;
         check_positive("speed_gain", self.speed_gain)?;
         check_positive("yaw_gain", self.yaw_gain)?;
+        check_range("avoid_distance", self.avoid_distance, 0.0, 1e3)?;
         // Cholesky succeeds exactly when the (symmetric) mass matrix is positive definite.
         if self.mass_matrix().cholesky().is_none() {
             return Err(InputError::arg(

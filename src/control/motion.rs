@@ -83,6 +83,12 @@ impl MotionEstimate {
         }
     }
 
+    /// Velocity over ground from the fixes, m/s (what AIS would broadcast as the
+    /// course and speed over ground); `None` before the first fix.
+    pub fn velocity(&self) -> Option<DVec2> {
+        self.filter.as_ref().map(|(_, axes)| DVec2::new(axes[0].v, axes[1].v))
+    }
+
     /// Update from one reading.
     pub fn update(&mut self, r: &Reading) {
         if let Some((t0, h0)) = self.last_heading {

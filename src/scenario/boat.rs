@@ -39,4 +39,7 @@ pub struct BoatConfig {
     pub speed_gain: Option<f64>,
     /// Yaw-rate-loop proportional gain, N m per rad/s.
     pub yaw_gain: Option<f64>,
+    /// Give way to a boat ahead that would pass closer than this, centre to
+    /// centre, m; 0 turns it off.
+    pub avoid_distance: Option<f64>,
 }

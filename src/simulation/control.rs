@@ -2,20 +2,25 @@
 //! arc lengths the sampler measured; the bang-bang tracker steers physics boats
 //! by their dye sensor.
 
+use super::event::Event;
 use super::fleet::Fleet;
 use super::sensing::SensingStage;
 use crate::comms::RingNetwork;
+use crate::control::avoidance::{Avoidance, Contact, GiveWay};
 use crate::control::spacing::SpacingLaw;
 use crate::sampling::CooperativeSampler;
 
 pub struct ControlStage {
     law: SpacingLaw,
+    avoidance: Avoidance,
     speeds: Vec<f64>,
+    /// Per boat, whom it was giving way to at the last step, and since when.
+    giving_way: Vec<Option<GiveWay<usize>>>,
 }
 
 impl ControlStage {
-    pub fn new(law: SpacingLaw, robots: usize) -> Self {
-        Self { speeds: vec![law.cruise; robots], law }
+    pub fn new(law: SpacingLaw, avoidance: Avoidance, robots: usize) -> Self {
+        Self { speeds: vec![law.cruise; robots], law, avoidance, giving_way: vec![None; robots] }
     }
 
     /// After a sample period: u_i = Y + K (ℓ_{i+1} − ℓ_i) for every ring member,
@@ -37,12 +42,32 @@ impl ControlStage {
         }
     }
 
-    /// Steer every active boat from its latest reading.
-    pub fn command(&self, fleet: &mut Fleet, sensing: &SensingStage, active: &[bool]) {
-        for i in (0..self.speeds.len()).filter(|&i| active[i]) {
-            if let Some(r) = sensing.reading(i) {
-                fleet.command(i, r.inside, r.heading, self.speeds[i], sensing.motion(i));
+    /// Steer every active boat from its latest reading, giving way by the others'
+    /// broadcast fixes and velocities (a boat without a fix of its own cannot tell
+    /// where they are). A boat that starts to give way is an event at `t`.
+    pub fn command(
+        &mut self,
+        t: f64,
+        fleet: &mut Fleet,
+        sensing: &SensingStage,
+        active: &[bool],
+        events: &mut Vec<Event>,
+    ) {
+        let n = self.speeds.len();
+        let contact = |j: usize| {
+            let position = sensing.reading(j)?.fix?;
+            Some(Contact { position, velocity: sensing.motion(j).velocity()? })
+        };
+        for i in (0..n).filter(|&i| active[i]) {
+            let Some(r) = sensing.reading(i) else { continue };
+            let others = (0..n).filter(|&j| j != i && active[j]).filter_map(|j| Some((j, contact(j)?)));
+            let give_way = contact(i)
+                .and_then(|own| self.avoidance.give_way(t, own, r.heading, self.giving_way[i], others));
+            if let Some(g) = give_way.filter(|g| self.giving_way[i].is_none_or(|h| h.to != g.to)) {
+                events.push(Event::info(t, format!("robot {i} gives way to robot {}", g.to)));
             }
+            self.giving_way[i] = give_way;
+            fleet.command(i, r.inside, r.heading, self.speeds[i], give_way.is_some(), sensing.motion(i));
         }
     }
 

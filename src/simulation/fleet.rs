@@ -80,10 +80,22 @@ impl Fleet {
     }
 
     /// Physics: steer boat i by the bang-bang tracker at commanded speed `speed`,
-    /// closing the loops on the boat's own `motion` estimate.
-    pub fn command(&mut self, i: usize, inside: bool, heading: f64, speed: f64, motion: &MotionEstimate) {
+    /// or, when it must `turn_away` (giving way), to starboard at the tracking rate
+    /// and the same speed (slowing down would turn it tighter, clear less, and leave
+    /// it to the current); closing the loops on the boat's own `motion` estimate.
+    pub fn command(
+        &mut self,
+        i: usize,
+        inside: bool,
+        heading: f64,
+        speed: f64,
+        turn_away: bool,
+        motion: &MotionEstimate,
+    ) {
         if let Fleet::Physics { world, tracker, states } = self {
+            // The tracker is asked either way, so that it keeps count of its crossings.
             let yaw = tracker.yaw_rate(&mut states[i], inside, heading);
+            let yaw = if turn_away { -tracker.turn_rate } else { yaw };
             let thrust = mix(world.params(), motion, speed, yaw);
             world.set_command(i, thrust);
         }

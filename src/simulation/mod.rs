@@ -42,6 +42,7 @@ use crate::boats::BoatState;
 use crate::boats::hull::BoatParams;
 use crate::boats::sensing::Reading;
 use crate::comms::{LinkModel, RingNetwork};
+use crate::control::avoidance::Avoidance;
 use crate::control::spacing::SpacingLaw;
 use crate::estimation::Sample;
 use crate::field::{self, BoundaryField};
@@ -194,6 +195,10 @@ impl Simulation {
                 None => s.fleet.speed_limits[1] * speed,
             },
         };
+        let avoidance = match fleet.params() {
+            Some(p) => Avoidance::new(p.avoid_distance, p.turn_rate),
+            None => Avoidance::new(0.0, 1.0),
+        };
         // A physics boat that has not crossed the edge for half a turning circle is off it.
         let max_crossing_gap = fleet.params().map(|p| std::f64::consts::PI / p.turn_rate);
         let clock = Clock::new(s);
@@ -213,7 +218,7 @@ impl Simulation {
             sensing: SensingStage::new(s, max_crossing_gap),
             sampling: SamplingStage::new(s),
             sample_truth: SampleTruthStage::new(s.sampling.labels, s.sample_period),
-            control: ControlStage::new(law, n),
+            control: ControlStage::new(law, avoidance, n),
             estimation: EstimationStage::new(s, forecast_ticks, clock.tick_period()),
             metrics: MetricsStage::new(forecast_ticks),
             tick_state: None,
@@ -243,12 +248,14 @@ impl Simulation {
         }
         if !self.started {
             self.started = true;
-            self.observe()?;
+            self.observe(self.events.len())?;
         }
         if self.step < self.clock.total_steps {
             let t = self.time();
+            // The control stage's events (a boat giving way) go out with the next observation's.
+            let first_event = self.events.len();
             let start = Instant::now();
-            self.control.command(&mut self.fleet, &self.sensing, &self.active);
+            self.control.command(t, &mut self.fleet, &self.sensing, &self.active, &mut self.events);
             let start = self.times.charge(Stage::Control, start);
             let boundary = physics::advance(
                 t,
@@ -263,7 +270,7 @@ impl Simulation {
             self.times.charge(Stage::Physics, start);
             self.step += 1;
             self.next_boundary = boundary.map(|b| (self.step, b));
-            self.observe()?;
+            self.observe(first_event)?;
         }
         self.finished = self.step == self.clock.total_steps;
         let start = Instant::now();
@@ -289,10 +296,10 @@ impl Simulation {
     }
 
     /// The stages that look at the world at the current step: faults, sensing,
-    /// sampling and, on a tick, estimation and metrics.
-    fn observe(&mut self) -> Result<(), RunError> {
+    /// sampling and, on a tick, estimation and metrics; then the observers hear of
+    /// the events from `first_event` on.
+    fn observe(&mut self, first_event: usize) -> Result<(), RunError> {
         let t = self.time();
-        let first_event = self.events.len();
         let start = Instant::now();
         self.field.advance_to(t);
         // Fusion hops are handed over up to a sample period or a tick late (see `relay`).
