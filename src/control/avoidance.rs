@@ -75,13 +75,13 @@ impl Avoidance {
     /// pass clear by [`CLEAR_FACTOR`] times the allowed distance. Otherwise, the
     /// first that is within the bow sector and that the two will come closer to than
     /// the allowed distance within the horizon (or already are).
-    pub fn give_way<K: PartialEq + Copy>(
+    pub fn give_way<K: PartialEq + Copy, I: IntoIterator<Item = (K, Contact)> + Clone>(
         &self,
         t: f64,
         own: Contact,
         heading: f64,
         current: Option<GiveWay<K>>,
-        others: impl IntoIterator<Item = (K, Contact)>,
+        others: I,
     ) -> Option<GiveWay<K>> {
         if self.distance <= 0.0 {
             return None;
@@ -97,30 +97,18 @@ impl Avoidance {
             let t = if w2 > 0.0 { (-d.dot(w) / w2).clamp(0.0, horizon) } else { 0.0 };
             (d + w * t).length()
         };
-        let mut others = others.into_iter();
         if let Some(g) = current {
             // Turning away moves the other boat off the bow and the approach past the
             // horizon: it is kept until the two would pass clear, whenever that is.
             let keep = |o: &Contact| {
                 t - g.since < self.hold || closest_approach(o, f64::INFINITY) < CLEAR_FACTOR * self.distance
             };
-            if others.by_ref().any(|(j, o)| j == g.to && keep(&o)) {
+            if others.clone().into_iter().any(|(j, o)| j == g.to && keep(&o)) {
                 return Some(g);
             }
         }
         let starts = |o: &Contact| ahead(o) && closest_approach(o, self.horizon) < self.distance;
-        others.find(|(_, o)| starts(o)).map(|(to, _)| GiveWay { to, since: t })
-    }
-
-    /// Whether a boat not yet giving way must give way to any of `others`
-    /// ([`Avoidance::give_way`]).
-    pub fn must_give_way(
-        &self,
-        own: Contact,
-        heading: f64,
-        others: impl IntoIterator<Item = Contact>,
-    ) -> bool {
-        self.give_way(0.0, own, heading, None, others.into_iter().map(|o| ((), o))).is_some()
+        others.into_iter().find(|(_, o)| starts(o)).map(|(to, _)| GiveWay { to, since: t })
     }
 }
 
@@ -130,6 +118,13 @@ mod tests {
 
     fn boat(x: f64, y: f64, vx: f64, vy: f64) -> Contact {
         Contact { position: DVec2::new(x, y), velocity: DVec2::new(vx, vy) }
+    }
+
+    impl Avoidance {
+        /// Whether a boat not yet giving way must give way to any of `others`.
+        fn must_give_way<const N: usize>(&self, own: Contact, heading: f64, others: [Contact; N]) -> bool {
+            self.give_way(0.0, own, heading, None, others.map(|o| ((), o))).is_some()
+        }
     }
 
     #[test]
@@ -175,6 +170,9 @@ mod tests {
         // Giving way to 9 already: still to 9, since then.
         let to_9 = Some(GiveWay { to: 9, since: 8.0 });
         assert_eq!(a.give_way(10.0, own, 0.0, to_9, others), to_9);
+        // Giving way to 3, which is clear: to 7 at once.
+        let to_3 = Some(GiveWay { to: 3, since: 0.0 });
+        assert_eq!(a.give_way(10.0, own, 0.0, to_3, others), Some(GiveWay { to: 7, since: 10.0 }));
     }
 
     #[test]
