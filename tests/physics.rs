@@ -3,11 +3,11 @@
 
 mod common;
 
-use boundary_fleet::runner::{self, RunOptions};
-use boundary_fleet::scenario::{LostBoat, Scenario};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use boundary_fleet::runner::{self, RunOptions};
+use boundary_fleet::scenario::{LostBoat, Scenario};
 use boundary_fleet::simulation::{Event, MetricRow, Observer, RunError, Simulation};
 
 /// A static circle of radius 20 m (an advected patch in still water).
@@ -260,7 +260,7 @@ fn boats_meeting_head_on_give_way_instead_of_jamming() {
     // push against each other, the current pressing them together, from about 650 s
     // to the end: the spacing is never regained and δ reaches 346 %. Giving way, they
     // pass, the fleet spreads again after 70 s, and δ is 7.71 / 30.9 % (README,
-    // "Keeping clear"). Measured without: 3.5 / 346 %, 250 s within 1.2 hull lengths.
+    // "Keeping clear"). Measured without: 34.5 / 346 %, 250 s within 1.2 hull lengths.
     let mut s = common::scenario("advected-dye");
     (s.seed, s.duration) = (5, 900.0);
     let ((mean, max), warnings, gave_way, close) = run_counting_close_passes(&s);
@@ -279,7 +279,8 @@ fn boats_meeting_head_on_give_way_instead_of_jamming() {
 #[test]
 fn a_fleet_that_loses_its_spacing_for_long_says_so() {
     // advected-dye's seed 5 run to 900 s without collision avoidance: two boats meet
-    // head-on on the folded patch and jam (see the next test), and δ reaches 346 %.
+    // head-on on the folded patch and jam (`boats_meeting_head_on_give_way_instead_of_jamming`),
+    // and δ reaches 346 %.
     // Measured: the spacing lost from 627 s to the end. The shipped run, and seed 4
     // to 900 s, keep it.
     let mut long = common::scenario("advected-dye");

@@ -74,12 +74,12 @@ impl BoatParams {
     /// of gravity at the hull centre (x_g = 0), no sway–yaw added mass, and no
     /// cross-flow drag (the quadratic sway and yaw damping stand in for it).
     pub fn heron() -> Self {
-        let mass = 28.0;
-        let yaw_inertia = mass * (1.35f64.powi(2) + 1.0f64.powi(2)) / 12.0;
+        let (mass, length) = (28.0, 1.35);
+        let yaw_inertia = mass * (length * length + 1.0f64.powi(2)) / 12.0;
         Self {
             preset: "heron".into(),
             mass,
-            length: 1.35,
+            length,
             width: 1.0,
             yaw_inertia,
             cg_x: 0.0,
@@ -97,7 +97,7 @@ impl BoatParams {
             max_turn: 2.5,
             speed_gain: 60.0,
             yaw_gain: 25.0,
-            avoid_distance: AVOID_HULL_LENGTHS * 1.35,
+            avoid_distance: AVOID_HULL_LENGTHS * length,
         }
     }
 

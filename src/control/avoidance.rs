@@ -64,6 +64,9 @@ pub struct GiveWay<K> {
 }
 
 impl Avoidance {
+    /// No avoidance (kinematic robots, which never meet).
+    pub const OFF: Self = Self { distance: 0.0, hold: 0.0, horizon: 0.0 };
+
     /// Avoidance that turns at `turn_rate`, rad/s.
     pub fn new(distance: f64, turn_rate: f64) -> Self {
         Self { distance, hold: LEAST_TURN / turn_rate, horizon: LOOKAHEAD_TURN / turn_rate }

@@ -195,10 +195,8 @@ impl Simulation {
                 None => s.fleet.speed_limits[1] * speed,
             },
         };
-        let avoidance = match fleet.params() {
-            Some(p) => Avoidance::new(p.avoid_distance, p.turn_rate),
-            None => Avoidance::new(0.0, 1.0),
-        };
+        let avoidance =
+            fleet.params().map_or(Avoidance::OFF, |p| Avoidance::new(p.avoid_distance, p.turn_rate));
         // A physics boat that has not crossed the edge for half a turning circle is off it.
         let max_crossing_gap = fleet.params().map(|p| std::f64::consts::PI / p.turn_rate);
         let clock = Clock::new(s);
