@@ -358,6 +358,46 @@ fn a_window_too_short_for_the_time_fit_is_warned_about() {
     );
 }
 
+#[test]
+fn a_cruise_speed_beyond_the_hull_is_rejected() {
+    // The paper's own 20 m/s with Heron-sized physics boats: before this check the run
+    // capped the speed without a word and never enclosed.
+    let top = format!("{:.2} m/s", boundary_fleet::boats::hull::BoatParams::heron().top_speed());
+    let paper = common::repo().join("scenarios/paper-analytic.toml");
+    let out = bin().arg("run").arg(&paper).args(["--set", "fleet.mode=physics", "--quiet"]).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_one_clear_line(&err, &paper, "fleet.speed");
+    assert!(err.contains(&format!("20 m/s is faster than the heron hull's top speed of {top}")), "{err}");
+    // `check` builds the run, so it says the same.
+    let out = bin().arg("check").arg(&paper).output().unwrap();
+    assert!(out.status.success(), "the shipped kinematic file is fine");
+    let (ok, err, path) =
+        check_text("fast-hull", &GOOD.replace("mode = \"kinematic\"", "mode = \"physics\""));
+    assert!(!ok);
+    assert_one_clear_line(&err, &path, "fleet.speed");
+    assert!(
+        err.contains("5 m/s is faster") && err.contains(&format!("physics boats: at most {top}")),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_boat_section_for_kinematic_robots_is_warned_about() {
+    let dir = common::tempdir("kinematic-boat");
+    let path = dir.join("k.toml");
+    std::fs::write(&path, GOOD.to_string() + "[boat]\npreset = \"otter\"\n").unwrap();
+    let out = bin().arg("run").arg(&path).args(["--quiet", "--rrd"]).arg(dir.join("k.rrd")).output().unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("warning: ") && err.contains("[boat] is ignored"), "{err}");
+    // Without the section, no such warning.
+    std::fs::write(&path, GOOD).unwrap();
+    let out = bin().arg("run").arg(&path).args(["--quiet", "--rrd"]).arg(dir.join("k.rrd")).output().unwrap();
+    assert!(out.status.success());
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("[boat]"));
+}
+
 /// Run `fit` on `csv` written to a temp file; return (success, stdout, stderr, path).
 fn fit_text(tag: &str, csv: &str, args: &[&str]) -> (bool, String, String, std::path::PathBuf) {
     let dir = common::tempdir(tag);

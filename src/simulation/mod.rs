@@ -181,6 +181,7 @@ impl Simulation {
         };
         let fleet = match (s.fleet.mode, hull) {
             (Mode::Physics, Some(params)) => {
+                setup::check_cruise_speed(s, &params)?;
                 Fleet::physics(params, &poses, s.dt).map_err(|e| e.within("boat").with_file(&s.source))?
             }
             _ => Fleet::kinematic(&poses.iter().map(|p| p.0).collect::<Vec<_>>(), &boundary),

@@ -2,10 +2,11 @@
 //! advice about the scenario.
 
 use super::error::RunError;
+use crate::boats::hull::BoatParams;
 use crate::error::InputError;
 use crate::field::contour::Contour;
 use crate::geometry::{DVec2, perimeter, resample_closed};
-use crate::scenario::{Scenario, StartConfig};
+use crate::scenario::{BoatConfig, Mode, Scenario, StartConfig};
 
 /// The cut of eq. 5 needs several samples between neighbours: reject a fleet too
 /// dense for its sampling rate on this boundary.
@@ -27,9 +28,36 @@ pub fn check_density(s: &Scenario, boundary: &[DVec2]) -> Result<(), RunError> {
     Ok(())
 }
 
+/// A physics boat cannot cruise faster than full thrust carries it against its drag;
+/// the spacing law would be capped there without a word, and on a long boundary the
+/// fleet might never enclose it.
+pub fn check_cruise_speed(s: &Scenario, hull: &BoatParams) -> Result<(), RunError> {
+    let top = hull.top_speed();
+    if s.fleet.speed > top {
+        return Err(RunError::Input(InputError::in_file(
+            &s.source,
+            "fleet.speed",
+            format!(
+                "{} m/s is faster than the {} hull's top speed of {top:.2} m/s (full thrust against its \
+                 drag); allowed with physics boats: at most {top:.2} m/s (lower fleet.speed, or give \
+                 [boat] more thrust or another preset)",
+                s.fleet.speed, hull.preset
+            ),
+        )));
+    }
+    Ok(())
+}
+
 /// Advice that does not stop the run, e.g. a window too short for its time polynomial.
 pub fn warnings(s: &Scenario, boundary: &[DVec2]) -> Vec<String> {
     let mut warnings = Vec::new();
+    if s.fleet.mode == Mode::Kinematic && s.boat != BoatConfig::default() {
+        warnings.push(format!(
+            "{}: boat: kinematic robots have no hull, so [boat] is ignored (it applies with \
+             fleet.mode = \"physics\")",
+            s.source.display()
+        ));
+    }
     // A time polynomial of degree N needs each part of the boundary seen N + 1 times or
     // more within the window; below that the fit extrapolates.
     let passes = s.estimator.window as f64 * s.sample_period * s.fleet.speed / perimeter(boundary);
