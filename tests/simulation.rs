@@ -20,7 +20,9 @@ const PIN_TOLERANCE: f64 = 1e-12;
 /// moves through its denominator).
 /// The grid moves δ by at most 2 (P + P̂) step / μ(Ω) (the bound `metrics::delta`'s
 /// tests check): up to 1.5e-8 for a roundish boundary of any size. The changes
-/// seen are below 1e-9.
+/// seen are below 1e-9. The baseline's δ is now swept exactly too
+/// (`metrics::sweep`), and its pins were printed again: they moved by at most
+/// 1.07e-9 from the clipped ones.
 const PIN_DELTA_TOLERANCE: f64 = 1e-9;
 
 fn close(got: f64, want: f64) -> bool {
@@ -91,7 +93,7 @@ fn paper_analytic_summary_is_unchanged() {
             ring_bytes: 41692609,
             delta: [0.01332506582465623, 0.02728965574887538, 0.011804516105880028],
             forecast_delta: [0.18811113703561208, 0.39537621194638733, 0.0539362535610105],
-            baseline_delta: [0.07273765877781299, 0.14572934189806366, 0.13072655661451457],
+            baseline_delta: [0.07273765847423869, 0.14572934085420888, 0.1307265558709776],
             tracking_error_m: [6.038471388892151e-16, 4.736951571734001e-15, 0.0],
             distribution_error: [6.570283987469157, 171.59965395888048, 8.816237975932864],
         },
@@ -120,7 +122,7 @@ fn paper_analytic_boats_summary_is_unchanged() {
             ring_bytes: 58833909,
             delta: [0.08035323100840829, 0.14716149281091132, 0.07862617998932805],
             forecast_delta: [0.1956950491038392, 0.340034931155491, 0.15247730029106035],
-            baseline_delta: [0.12442381382346278, 0.21244535457539562, 0.11336348537431729],
+            baseline_delta: [0.12442381367958312, 0.21244535350164528, 0.1133634855473274],
             tracking_error_m: [0.12564557054986647, 0.2934524793099009, 0.05410512986239908],
             distribution_error: [1.4200271565978713, 8.778918501946526, 0.868409839660868],
         },

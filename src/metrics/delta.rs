@@ -22,6 +22,7 @@ use i_overlay::i_float::int::point::IntPoint;
 use i_overlay::i_shape::flat::buffer::FlatContoursBuffer;
 
 use super::star::{StarOutline, xor_area};
+use super::sweep::xor_area_with_polygon;
 use crate::geometry::DVec2;
 
 /// An axis-aligned box around some points, as i_overlay sizes its integer grid.
@@ -148,9 +149,13 @@ impl TrueRegion {
     /// δ of `estimate` against this region; NaN if the region has no area.
     pub fn delta(&self, estimate: &[DVec2]) -> f64 {
         let Some(truth_bounds) = self.bounds.filter(|_| self.area > 0.0) else { return f64::NAN };
-        let star = self.star.as_ref().and_then(|(c, truth)| Some((truth, StarOutline::new(estimate, *c)?)));
-        if let Some((truth, estimate)) = star {
-            return xor_area(truth, &estimate) / self.area;
+        if let Some((centre, truth)) = &self.star {
+            if let Some(estimate) = StarOutline::new(estimate, *centre) {
+                return xor_area(truth, &estimate) / self.area;
+            }
+            if let Some(xor) = xor_area_with_polygon(truth, estimate, *centre) {
+                return xor / self.area;
+            }
         }
         self.clipped_delta(estimate, truth_bounds)
     }
@@ -309,6 +314,70 @@ mod tests {
         eprintln!("largest difference: {worst_of_bound:.3} of the grid's bound");
     }
 
+    /// The pairs the sweep is for, against the clipper: the truth star-shaped, the
+    /// other not. Zig-zags like the polygon baseline's (neighbouring vertices swapped
+    /// and pushed in and out), curves folded by deep lobes, and bow ties (a lobe of
+    /// each winding).
+    #[test]
+    fn swept_pairs_agree_with_the_clipper_to_its_grid() {
+        let mut worst_of_bound: f64 = 0.0;
+        for k in 0..150 {
+            let f = k as f64;
+            let centre = DVec2::new(f * 0.7, 3.0 - f);
+            let truth = blob(256 + 2 * k, 20.0 + f * 0.2, centre, 2.0 + (k % 4) as f64, 0.2, 0.05 * f);
+            let mut other = match k % 3 {
+                0 => {
+                    let mut z = blob(
+                        60 + k,
+                        20.0 + f * 0.2,
+                        centre + DVec2::new(0.3, -0.2),
+                        2.0 + (k % 4) as f64,
+                        0.2,
+                        0.05 * f,
+                    );
+                    for i in (1..z.len() - 1).step_by(3 + k % 4) {
+                        z.swap(i, i + 1);
+                        let out = z[i] - centre;
+                        z[i] = centre + out * (1.0 + 0.03 * ((i % 5) as f64 - 2.0));
+                    }
+                    z
+                }
+                1 => blob(
+                    300 + k,
+                    15.0 + 0.1 * f,
+                    centre + DVec2::new(0.5, 0.1),
+                    3.0 + (k % 3) as f64,
+                    1.3 + 0.01 * f,
+                    0.3,
+                ),
+                _ => {
+                    let h = 8.0 + (k % 7) as f64;
+                    let o = centre + DVec2::new(0.4, 0.9);
+                    vec![
+                        o + DVec2::new(-2.0 * h, -h),
+                        o + DVec2::new(2.0 * h, h),
+                        o + DVec2::new(2.0 * h, -h),
+                        o + DVec2::new(-2.0 * h, h),
+                    ]
+                }
+            };
+            if k % 2 == 1 {
+                other.reverse();
+            }
+            let region = TrueRegion::new(&truth);
+            let (c, outline) = region.star.as_ref().expect("a wobbly circle is star-shaped");
+            assert!(StarOutline::new(&other, *c).is_none(), "case {k} is not star-shaped");
+            assert!(xor_area_with_polygon(outline, &other, *c).is_some(), "case {k} is swept");
+            let (ours, clipped) =
+                (region.delta(&other), region.clipped_delta(&other, region.bounds.unwrap()));
+            assert!(clipped > 1e-3, "case {k}: {clipped}");
+            let bound = grid_bound(&region, &truth, &other);
+            assert!((ours - clipped).abs() <= bound, "case {k}: {ours} vs {clipped}, bound {bound:e}");
+            worst_of_bound = worst_of_bound.max((ours - clipped).abs() / bound);
+        }
+        eprintln!("largest difference: {worst_of_bound:.3} of the grid's bound");
+    }
+
     /// A random polygon about `centre`: `n` vertices at sorted random angles, its
     /// radius a random sum of harmonics (which may fold it, or leave `centre`
     /// outside), from the generator state `x`.
@@ -335,7 +404,7 @@ mod tests {
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(400))]
         /// Whatever the shapes (few vertices or many, either orientation, centres
-        /// apart, folds that send δ to the clipper), δ is the clipper's to its grid.
+        /// apart, folds), δ is the clipper's to its grid.
         #[test]
         fn delta_is_the_clippers_whatever_the_shapes(seed in 0u64..u64::MAX, reversed: bool) {
             let mut x = seed;
@@ -348,8 +417,11 @@ mod tests {
             let region = TrueRegion::new(&truth);
             proptest::prop_assume!(region.area() > 0.0);
             let (ours, clipped) = (region.delta(&estimate), region.clipped_delta(&estimate, region.bounds.unwrap()));
-            let star = region.star.as_ref().is_some_and(|(c, _)| StarOutline::new(&estimate, *c).is_some());
-            if star {
+            // Summed by sectors (both star-shaped) or swept (the truth star-shaped).
+            let swept = region.star.as_ref().is_some_and(|(c, truth)| {
+                StarOutline::new(&estimate, *c).is_some() || xor_area_with_polygon(truth, &estimate, *c).is_some()
+            });
+            if swept {
                 let bound = grid_bound(&region, &truth, &estimate);
                 proptest::prop_assert!((ours - clipped).abs() <= bound, "{} vs {}, bound {:e}", ours, clipped, bound);
             } else {

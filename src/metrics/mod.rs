@@ -6,6 +6,7 @@ pub mod delta;
 pub mod distribution;
 mod star;
 pub mod stats;
+mod sweep;
 
 pub use delta::{TrueRegion, delta};
 pub use distribution::distribution_errors;

@@ -66,6 +66,16 @@ impl StarOutline {
         0.5 * (0..n).map(|i| self.rays[i].perp_dot(self.rays[(i + 1) % n])).sum::<f64>()
     }
 
+    /// The vertices relative to the centre, counter-clockwise from +x.
+    pub(super) fn rays(&self) -> &[DVec2] {
+        &self.rays
+    }
+
+    /// [`pseudo_angle`] of each ray, increasing.
+    pub(super) fn keys(&self) -> &[f64] {
+        &self.keys
+    }
+
     /// The edge from vertex `i` to the next.
     fn edge(&self, i: usize) -> (DVec2, DVec2) {
         (self.rays[i], self.rays[(i + 1) % self.rays.len()])
@@ -120,7 +130,7 @@ fn sector_xor(d0: DVec2, d1: DVec2, a: (DVec2, DVec2), b: (DVec2, DVec2)) -> f64
 
 /// A number that grows with the angle of `v` from +x over one turn, in [0, 4):
 /// it orders directions as the angle does, without trigonometry.
-fn pseudo_angle(v: DVec2) -> f64 {
+pub(super) fn pseudo_angle(v: DVec2) -> f64 {
     let p = v.x / (v.x.abs() + v.y.abs());
     if v.y < 0.0 { 3.0 + p } else { 1.0 - p }
 }
