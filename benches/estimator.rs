@@ -95,12 +95,16 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("delta");
     g.throughput(Throughput::Elements(1));
     g.bench_function("two 400-vertex polygons", |b| b.iter(|| delta(black_box(&a), black_box(&e))));
-    // Two vertices swapped: a zig-zag no ray from the centre crosses once, so δ
-    // goes through the clipper instead of the star-shaped sum.
+    // Two vertices swapped: a zig-zag no ray from the centre crosses once. Against
+    // a star-shaped truth δ is swept (`metrics::sweep`); a zig-zagging truth goes
+    // to the clipper.
     let mut zigzag = e.clone();
     zigzag.swap(100, 101);
-    g.bench_function("two 400-vertex polygons, one zig-zagging (clipper)", |b| {
+    g.bench_function("two 400-vertex polygons, the estimate zig-zagging (swept)", |b| {
         b.iter(|| delta(black_box(&a), black_box(&zigzag)))
+    });
+    g.bench_function("two 400-vertex polygons, the truth zig-zagging (clipper)", |b| {
+        b.iter(|| delta(black_box(&zigzag), black_box(&a)))
     });
     g.finish();
 }

@@ -110,7 +110,7 @@ pub fn xor_area(a: &StarOutline, b: &StarOutline) -> f64 {
 
 /// Area between two edges within the sector from ray `d0` to ray `d1`, each
 /// edge spanning the whole sector.
-fn sector_xor(d0: DVec2, d1: DVec2, a: (DVec2, DVec2), b: (DVec2, DVec2)) -> f64 {
+pub(super) fn sector_xor(d0: DVec2, d1: DVec2, a: (DVec2, DVec2), b: (DVec2, DVec2)) -> f64 {
     // Where the ray along `d` meets the line through the edge, as a multiple of `d`.
     let reach = |d: DVec2, (p, q): (DVec2, DVec2)| {
         let e = q - p;

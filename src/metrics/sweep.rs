@@ -10,7 +10,7 @@
 //! non-zero rule gives, as in the clipper this replaces for these pairs (it took a
 //! third of a 9-robot run's time on the baseline alone).
 
-use super::star::{StarOutline, pseudo_angle};
+use super::star::{StarOutline, pseudo_angle, sector_xor};
 use crate::geometry::DVec2;
 
 /// A polygon edge seen from the centre: from `lo` counter-clockwise to `hi`, relative
@@ -162,6 +162,14 @@ impl Scratch {
         active: &[usize],
         edges: &[Edge],
     ) -> f64 {
+        // The common sectors first. Outside the polygon, the truth's triangle; across
+        // one of its edges, whichever its winding, the polygon holds the points short
+        // of it, as a star-shaped region would.
+        match active {
+            [] => return 0.5 * (d0 * reach(d0, truth)).perp_dot(d1 * reach(d1, truth)),
+            &[a] => return sector_xor(d0, d1, truth, (edges[a].lo, edges[a].hi)),
+            _ => {}
+        }
         self.crossings.clear();
         self.crossings.push(Crossing { edge: truth, winding: None, near: 0.0, far: 0.0 });
         self.crossings.extend(active.iter().map(|&a| Crossing {
