@@ -26,14 +26,18 @@ fn paper_analytic_scaled(robots: i64, duration: f64) -> Scenario {
 }
 
 /// Every sample due after enclosure is labelled, the first estimate comes within one
-/// window of enclosure and one is made at every tick after it. Returns δ's summary.
-fn assert_labels_and_estimates(s: &Scenario) -> StatsSummary {
+/// window of enclosure and one is made at every tick after it; the run warns of
+/// nothing but what `warned` lists (parts of each line). Returns δ's summary.
+fn assert_labels_and_estimates(s: &Scenario, warned: &[&str]) -> StatsSummary {
     let out = common::run_with_history(s);
     let sum = &out.summary;
     let enclosed = sum.enclosed_at_s.expect("encloses");
     let share = sum.labelled_share.expect("samples were due after enclosure");
     assert!(share >= 0.9, "labelled {share} of the samples due after enclosure");
-    assert!(out.warnings.is_empty(), "{:?}", out.warnings);
+    assert_eq!(out.warnings.len(), warned.len(), "{:?}", out.warnings);
+    for (w, part) in out.warnings.iter().zip(warned) {
+        assert!(w.contains(part), "{w}");
+    }
     assert_eq!(sum.warnings, out.warnings);
     let window_s = s.estimator.window as f64 * s.sample_period;
     let first = out.history.iter().find(|r| r.delta.is_some()).expect("an estimate is made").t;
@@ -46,11 +50,13 @@ fn assert_labels_and_estimates(s: &Scenario) -> StatsSummary {
 
 /// Issue 18's run: 100 robots started on half the loop enclose at 154 s, and labelled
 /// 2% of their samples after that, so no window ever filled. (δ stays above 1% here:
-/// a 133-sample window is too long for this fast boundary even with exact labels;
+/// 133 samples a robot are too long a window for this fast boundary even with exact
+/// labels, and the run says so: δ mean 2.38% against the polygon baseline's 0.56%.
 /// `large-fleet.toml` has the window for it.)
 #[test]
 fn a_hundred_robots_as_issue_18_ran_them_label_their_samples() {
-    assert_labels_and_estimates(&paper_analytic_scaled(100, 400.0));
+    let warned = "δ mean (2.38%) is above the polygon baseline's (0.56%) on the same ticks";
+    assert_labels_and_estimates(&paper_analytic_scaled(100, 400.0), &[warned]);
 }
 
 /// `scenarios/large-fleet.toml`: 100 kinematic robots on the 10×-scaled paper boundary
@@ -63,7 +69,7 @@ fn large_fleet_labels_its_samples_and_estimates_within_one_percent() {
     assert_eq!(s.fleet.mode, Mode::Kinematic);
     assert_eq!(s.fleet.speed, 20.0);
     assert!(matches!(s.boundary, BoundaryConfig::AnalyticPaper { scale, .. } if scale == 10.0));
-    let delta = assert_labels_and_estimates(&s);
+    let delta = assert_labels_and_estimates(&s, &[]);
     let (mean, max) = (delta.mean.unwrap(), delta.max.unwrap());
     assert!(mean < 0.01 && max < 0.01, "δ mean {mean}, max {max}");
 }

@@ -124,6 +124,9 @@ pub struct Health<'a> {
     pub robots: usize,
     /// From [`CurrentWatch::weak`], with carried labels.
     pub weak_current: Option<(f64, f64, f64)>,
+    /// δ means of the full model's estimate and of the polygon baseline, over the
+    /// ticks where both were scored.
+    pub against_baseline: Option<(f64, f64)>,
 }
 
 impl Health<'_> {
@@ -164,6 +167,18 @@ impl Health<'_> {
                 self.robots
             ));
         }
+        if let Some((estimate, baseline)) = self.against_baseline.filter(|(e, b)| e > b) {
+            out.push(format!(
+                "{file}: the estimate's δ mean ({:.2}%) is above the polygon baseline's ({:.2}%) on the same \
+                 ticks: the curve model does worse here than joining the newest samples; a window that spans \
+                 less time (estimator.window = {} samples, {:.1} s of each robot's sampling) or fewer terms \
+                 (estimator.fourier, estimator.poly) may fit better",
+                100.0 * estimate,
+                100.0 * baseline,
+                self.window,
+                self.window_s
+            ));
+        }
         if let Some((share, speed, uncertainty)) = self.weak_current.filter(|w| w.0 > WEAK_CURRENT_SHARE) {
             out.push(format!(
                 "{file}: sampling.labels: in {:.0}% of the sample periods the fitted current at the boats \
@@ -194,7 +209,17 @@ mod tests {
             spacing_lost: None,
             robots: 3,
             weak_current: None,
+            against_baseline: Some((0.013, 0.073)),
         }
+    }
+
+    #[test]
+    fn an_estimate_worse_than_the_baseline_is_reported() {
+        let worse = Health { against_baseline: Some((0.0237, 0.0213)), ..health(1000, 1000, 10) };
+        let w = worse.warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].contains("δ mean (2.37%) is above the polygon baseline's (2.13%)"), "{w:?}");
+        assert!(w[0].contains("estimator.window = 399 samples, 66.5 s"), "{w:?}");
     }
 
     #[test]

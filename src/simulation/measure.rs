@@ -151,6 +151,8 @@ pub struct MetricsStage {
     last_row: Option<MetricRow>,
     first_estimate_at: Option<f64>,
     full_model_at: Option<f64>,
+    /// δ of the full model and of the baseline, at the ticks both were scored.
+    paired: (RunningStats, RunningStats),
 }
 
 impl MetricsStage {
@@ -163,6 +165,7 @@ impl MetricsStage {
             last_row: None,
             first_estimate_at: None,
             full_model_at: None,
+            paired: Default::default(),
         }
     }
 
@@ -247,6 +250,10 @@ impl MetricsStage {
                 self.full_model_at.get_or_insert(input.t);
                 row.delta = Some(d);
                 self.stats.delta.push(d);
+                if let Some(b) = truth.baseline.filter(|b| b.is_finite() && d.is_finite()) {
+                    self.paired.0.push(d);
+                    self.paired.1.push(b);
+                }
                 let coverage = coverage.expect("a band for the full model");
                 row.band_coverage = Some(coverage);
                 self.stats.band_coverage.push(coverage);
@@ -303,6 +310,11 @@ impl MetricsStage {
 
     pub fn stats(&self) -> &RunStats {
         &self.stats
+    }
+
+    /// δ means of the full model and of the baseline over the same ticks, once any.
+    pub fn against_baseline(&self) -> Option<(f64, f64)> {
+        Some((self.paired.0.summary().mean?, self.paired.1.summary().mean?))
     }
 }
 

@@ -732,6 +732,7 @@ impl Simulation {
             spacing_lost: self.spacing.lost(),
             robots: self.ring.len(),
             weak_current: self.sampling.weak_current(),
+            against_baseline: self.metrics.against_baseline(),
         }
     }
 
