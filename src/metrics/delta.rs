@@ -197,15 +197,7 @@ pub fn delta(truth: &[DVec2], estimate: &[DVec2]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn square(cx: f64, cy: f64, h: f64) -> Vec<DVec2> {
-        vec![
-            DVec2::new(cx - h, cy - h),
-            DVec2::new(cx + h, cy - h),
-            DVec2::new(cx + h, cy + h),
-            DVec2::new(cx - h, cy + h),
-        ]
-    }
+    use crate::metrics::test_shapes::square;
 
     #[test]
     fn identical_is_zero_disjoint_is_two() {

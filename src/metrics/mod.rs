@@ -7,6 +7,8 @@ pub mod distribution;
 mod star;
 pub mod stats;
 mod sweep;
+#[cfg(test)]
+mod test_shapes;
 
 pub use delta::{TrueRegion, delta};
 pub use distribution::distribution_errors;

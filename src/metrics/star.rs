@@ -26,16 +26,7 @@ impl StarOutline {
     /// polygons whose every ray from `centre` leaves them once. Repeated
     /// consecutive vertices (a closing copy of the first) are dropped.
     pub fn new(polygon: &[DVec2], centre: DVec2) -> Option<Self> {
-        let mut rays: Vec<DVec2> = Vec::with_capacity(polygon.len());
-        for &p in polygon {
-            let r = p - centre;
-            if rays.last() != Some(&r) {
-                rays.push(r);
-            }
-        }
-        while rays.len() > 1 && rays.first() == rays.last() {
-            rays.pop();
-        }
+        let mut rays = rays_from(polygon, centre);
         if rays.len() < 3 {
             return None;
         }
@@ -80,6 +71,22 @@ impl StarOutline {
     fn edge(&self, i: usize) -> (DVec2, DVec2) {
         (self.rays[i], self.rays[(i + 1) % self.rays.len()])
     }
+}
+
+/// The vertices of `polygon` relative to `centre`, with repeated consecutive ones
+/// (a closing copy of the first among them) dropped.
+pub(super) fn rays_from(polygon: &[DVec2], centre: DVec2) -> Vec<DVec2> {
+    let mut rays: Vec<DVec2> = Vec::with_capacity(polygon.len());
+    for &p in polygon {
+        let r = p - centre;
+        if rays.last() != Some(&r) {
+            rays.push(r);
+        }
+    }
+    while rays.len() > 1 && rays.first() == rays.last() {
+        rays.pop();
+    }
+    rays
 }
 
 /// Area of the symmetric difference of two regions star-shaped about the same

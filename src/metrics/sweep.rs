@@ -1,16 +1,17 @@
-//! δ's second fast path: any polygon against a star-shaped truth.
+//! δ's second fast path: any polygon against a star-shaped region.
 //!
 //! The polygon baseline zig-zags where neighbouring robots' labels disagree, and a
-//! fitted curve can fold, so neither need be star-shaped; the truth usually is. Seen
-//! from the truth's centre, every ray leaves the truth once and crosses the polygon a
-//! few times. Between consecutive vertex directions, split again where two edges
-//! cross, the crossings along a ray keep their order, so the symmetric difference in
-//! each such sector is a sum of differences of triangles. The polygon's winding
-//! number is counted edge by edge along the ray, so its region is the one the
-//! non-zero rule gives, as in the clipper this replaces for these pairs (it took a
-//! third of a 9-robot run's time on the baseline alone).
+//! fitted curve can fold, so neither need be star-shaped; the truth usually is (and
+//! where it is not, a thin patch or a recorded contour, the estimate usually is).
+//! Seen from the star-shaped region's centre, every ray leaves it once and crosses
+//! the other polygon a few times. Between consecutive vertex directions, split again
+//! where two edges cross, the crossings along a ray keep their order, so the
+//! symmetric difference in each such sector is a sum of differences of triangles.
+//! The polygon's winding number is counted edge by edge along the ray, so its region
+//! is the one the non-zero rule gives, as in the clipper this replaces for these
+//! pairs (it took a third of a 9-robot run's time on the baseline alone).
 
-use super::star::{StarOutline, pseudo_angle, sector_xor};
+use super::star::{StarOutline, pseudo_angle, rays_from, sector_xor};
 use crate::geometry::DVec2;
 
 /// A polygon edge seen from the centre: from `lo` counter-clockwise to `hi`, relative
@@ -29,21 +30,12 @@ fn reach(d: DVec2, e: (DVec2, DVec2)) -> f64 {
     p.perp_dot(along) / d.perp_dot(along)
 }
 
-/// Area of the symmetric difference of `truth` (star-shaped about `centre`) and the
+/// Area of the symmetric difference of `star` (star-shaped about `centre`) and the
 /// region `polygon` winds around (non-zero rule). `None` where the view from the
 /// centre is degenerate (a vertex on it, an edge through it, fewer than three
 /// vertices): the clipper takes those.
-pub fn xor_area_with_polygon(truth: &StarOutline, polygon: &[DVec2], centre: DVec2) -> Option<f64> {
-    let mut rays: Vec<DVec2> = Vec::with_capacity(polygon.len());
-    for &p in polygon {
-        let r = p - centre;
-        if rays.last() != Some(&r) {
-            rays.push(r);
-        }
-    }
-    while rays.len() > 1 && rays.first() == rays.last() {
-        rays.pop();
-    }
+pub fn xor_area_with_polygon(star: &StarOutline, polygon: &[DVec2], centre: DVec2) -> Option<f64> {
+    let rays = rays_from(polygon, centre);
     if rays.len() < 3 || rays.contains(&DVec2::ZERO) {
         return None;
     }
@@ -80,29 +72,29 @@ pub fn xor_area_with_polygon(truth: &StarOutline, polygon: &[DVec2], centre: DVe
     }
     events.sort_by(|a, b| a.0.total_cmp(&b.0));
 
-    let (truth_rays, truth_keys) = (truth.rays(), truth.keys());
-    let n = truth_rays.len();
-    let truth_edge = |i: usize| (truth_rays[i], truth_rays[(i + 1) % n]);
-    // The sweep starts at +x, inside the truth's edge that wraps past it.
+    let (star_rays, star_keys) = (star.rays(), star.keys());
+    let n = star_rays.len();
+    let star_edge = |i: usize| (star_rays[i], star_rays[(i + 1) % n]);
+    // The sweep starts at +x, inside the star-shaped region's edge that wraps past it.
     let (mut from, mut from_key) = (DVec2::X, 0.0);
     let mut current = n - 1;
     let (mut i, mut j) = (0, 0);
     let mut sum = 0.0;
     let mut scratch = Scratch::default();
     while i < n || j < events.len() {
-        let take_truth = j == events.len() || (i < n && truth_keys[i] <= events[j].0);
-        let (key, to) = if take_truth {
-            (truth_keys[i], truth_rays[i])
+        let take_star = j == events.len() || (i < n && star_keys[i] <= events[j].0);
+        let (key, to) = if take_star {
+            (star_keys[i], star_rays[i])
         } else {
             let (key, change) = events[j];
             let e = edges[change.id()];
             (key, if matches!(change, Change::Add(_)) { e.lo } else { e.hi })
         };
         if key > from_key {
-            sum += scratch.sector(from, to, truth_edge(current), &active, &edges);
+            sum += scratch.sector(from, to, star_edge(current), &active, &edges);
             (from, from_key) = (to, key);
         }
-        if take_truth {
+        if take_star {
             current = i;
             i += 1;
         } else {
@@ -116,7 +108,7 @@ pub fn xor_area_with_polygon(truth: &StarOutline, polygon: &[DVec2], centre: DVe
             j += 1;
         }
     }
-    sum += scratch.sector(from, DVec2::X, truth_edge(current), &active, &edges);
+    sum += scratch.sector(from, DVec2::X, star_edge(current), &active, &edges);
     Some(sum)
 }
 
@@ -134,7 +126,7 @@ impl Change {
     }
 }
 
-/// One crossing of a sector's rays: the edge (the truth's, or a polygon edge with
+/// One crossing of a sector's rays: the edge (the star-shaped region's, or a polygon edge with
 /// its winding) and its reach along each bounding ray.
 #[derive(Clone, Copy)]
 struct Crossing {
@@ -153,25 +145,25 @@ struct Scratch {
 
 impl Scratch {
     /// The symmetric difference within the sector from ray `d0` to ray `d1`, which
-    /// the truth's edge `truth` and the polygon's `active` edges all span.
+    /// the star-shaped region's edge `star` and the polygon's `active` edges all span.
     fn sector(
         &mut self,
         d0: DVec2,
         d1: DVec2,
-        truth: (DVec2, DVec2),
+        star: (DVec2, DVec2),
         active: &[usize],
         edges: &[Edge],
     ) -> f64 {
-        // The common sectors first. Outside the polygon, the truth's triangle; across
-        // one of its edges, whichever its winding, the polygon holds the points short
-        // of it, as a star-shaped region would.
+        // The common sectors first. Outside the polygon, the star-shaped region's
+        // triangle; across one of the polygon's edges, whichever its winding, the
+        // polygon holds the points short of it, as a star-shaped region would.
         match active {
-            [] => return 0.5 * (d0 * reach(d0, truth)).perp_dot(d1 * reach(d1, truth)),
-            &[a] => return sector_xor(d0, d1, truth, (edges[a].lo, edges[a].hi)),
+            [] => return 0.5 * (d0 * reach(d0, star)).perp_dot(d1 * reach(d1, star)),
+            &[a] => return sector_xor(d0, d1, star, (edges[a].lo, edges[a].hi)),
             _ => {}
         }
         self.crossings.clear();
-        self.crossings.push(Crossing { edge: truth, winding: None, near: 0.0, far: 0.0 });
+        self.crossings.push(Crossing { edge: star, winding: None, near: 0.0, far: 0.0 });
         self.crossings.extend(active.iter().map(|&a| Crossing {
             edge: (edges[a].lo, edges[a].hi),
             winding: Some(edges[a].winding),
@@ -213,23 +205,23 @@ impl Scratch {
 
 /// The symmetric difference in a sector whose crossings keep their order along
 /// every ray: walking out from the centre, between consecutive crossings a point is
-/// in the truth until the truth's edge, and in the polygon while the windings of
+/// in the star-shaped region until its edge, and in the polygon while the windings of
 /// the edges still ahead of it do not cancel.
 fn bands(crossings: &mut [Crossing], d0: DVec2, d1: DVec2) -> f64 {
     crossings.sort_by(|a, b| (a.near + a.far).total_cmp(&(b.near + b.far)));
     let wedge = 0.5 * d0.perp_dot(d1);
     let mut winding: i32 = crossings.iter().filter_map(|c| c.winding).sum();
-    let mut in_truth = true;
+    let mut in_star = true;
     let (mut inner, mut sum) = (0.0, 0.0);
     for c in crossings.iter() {
         // The triangle from the centre to this crossing's stretch of edge.
         let outer = wedge * c.near * c.far;
-        if (winding != 0) != in_truth {
+        if (winding != 0) != in_star {
             sum += outer - inner;
         }
         match c.winding {
             Some(w) => winding -= w,
-            None => in_truth = false,
+            None => in_star = false,
         }
         inner = outer;
     }
@@ -239,15 +231,7 @@ fn bands(crossings: &mut [Crossing], d0: DVec2, d1: DVec2) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn square(cx: f64, cy: f64, h: f64) -> Vec<DVec2> {
-        vec![
-            DVec2::new(cx - h, cy - h),
-            DVec2::new(cx + h, cy - h),
-            DVec2::new(cx + h, cy + h),
-            DVec2::new(cx - h, cy + h),
-        ]
-    }
+    use crate::metrics::test_shapes::square;
 
     fn xor(truth: &[DVec2], polygon: &[DVec2], centre: DVec2) -> f64 {
         xor_area_with_polygon(&StarOutline::new(truth, centre).unwrap(), polygon, centre).unwrap()
