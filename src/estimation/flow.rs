@@ -22,7 +22,7 @@
 
 use std::collections::VecDeque;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVectorView};
 
 use super::basis::Basis;
 use crate::geometry::DVec2;
@@ -154,7 +154,8 @@ impl FlowPair {
     }
 
     fn add(&mut self, phi: &[f64], v: DVec2) {
-        let phi = DVector::from_column_slice(phi);
+        // A view of the caller's terms: no vector allocated per reading.
+        let phi = DVectorView::from_slice(phi, phi.len());
         self.gram.ger(1.0, &phi, &phi, 1.0);
         self.moment.column_mut(0).axpy(v.x, &phi, 1.0);
         self.moment.column_mut(1).axpy(v.y, &phi, 1.0);
