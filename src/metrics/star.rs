@@ -118,11 +118,6 @@ pub fn xor_area(a: &StarOutline, b: &StarOutline) -> f64 {
 /// Area between two edges within the sector from ray `d0` to ray `d1`, each
 /// edge spanning the whole sector.
 pub(super) fn sector_xor(d0: DVec2, d1: DVec2, a: (DVec2, DVec2), b: (DVec2, DVec2)) -> f64 {
-    // Where the ray along `d` meets the line through the edge, as a multiple of `d`.
-    let reach = |d: DVec2, (p, q): (DVec2, DVec2)| {
-        let e = q - p;
-        p.perp_dot(e) / d.perp_dot(e)
-    };
     let (ta0, ta1, tb0, tb1) = (reach(d0, a), reach(d1, a), reach(d0, b), reach(d1, b));
     let (a0, a1, b0, b1) = (d0 * ta0, d1 * ta1, d0 * tb0, d1 * tb1);
     if (ta0 - tb0) * (ta1 - tb1) >= 0.0 {
@@ -135,6 +130,13 @@ pub(super) fn sector_xor(d0: DVec2, d1: DVec2, a: (DVec2, DVec2), b: (DVec2, DVe
     0.5 * ((a0 - b0).perp_dot(x).abs() + (a1 - b1).perp_dot(x).abs())
 }
 
+/// Where the ray along `d` meets the line through the edge `(p, q)`, as a multiple
+/// of `d`.
+pub(super) fn reach(d: DVec2, (p, q): (DVec2, DVec2)) -> f64 {
+    let e = q - p;
+    p.perp_dot(e) / d.perp_dot(e)
+}
+
 /// A number that grows with the angle of `v` from +x over one turn, in [0, 4):
 /// it orders directions as the angle does, without trigonometry.
 pub(super) fn pseudo_angle(v: DVec2) -> f64 {
@@ -145,6 +147,7 @@ pub(super) fn pseudo_angle(v: DVec2) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::metrics::test_shapes::square;
 
     fn blob(n: usize, r: f64, centre: DVec2, lobes: f64, wobble: f64, phase: f64) -> Vec<DVec2> {
         (0..n)
@@ -203,23 +206,15 @@ mod tests {
     /// Two squares, offset: the XOR is known in closed form.
     #[test]
     fn xor_of_offset_squares() {
-        let sq = |cx: f64, cy: f64, h: f64| {
-            [
-                DVec2::new(cx - h, cy - h),
-                DVec2::new(cx + h, cy - h),
-                DVec2::new(cx + h, cy + h),
-                DVec2::new(cx - h, cy + h),
-            ]
-        };
         let c = DVec2::new(0.1, 0.05);
-        let a = StarOutline::new(&sq(0.0, 0.0, 1.0), c).unwrap();
-        let b = StarOutline::new(&sq(0.5, 0.25, 1.0), c).unwrap();
+        let a = StarOutline::new(&square(0.0, 0.0, 1.0), c).unwrap();
+        let b = StarOutline::new(&square(0.5, 0.25, 1.0), c).unwrap();
         // Overlap 1.5 × 1.75; XOR = 4 + 4 − 2 × 2.625.
         assert!((xor_area(&a, &b) - 2.75).abs() < 1e-12, "{}", xor_area(&a, &b));
         assert!((xor_area(&b, &a) - 2.75).abs() < 1e-12);
         assert!(xor_area(&a, &a).abs() < 1e-12);
         // One inside the other: the difference of the areas.
-        let small = StarOutline::new(&sq(0.0, 0.0, 0.5), c).unwrap();
+        let small = StarOutline::new(&square(0.0, 0.0, 0.5), c).unwrap();
         assert!((xor_area(&a, &small) - 3.0).abs() < 1e-12);
     }
 }

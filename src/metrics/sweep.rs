@@ -11,7 +11,7 @@
 //! is the one the non-zero rule gives, as in the clipper this replaces for these
 //! pairs (it took a third of a 9-robot run's time on the baseline alone).
 
-use super::star::{StarOutline, pseudo_angle, rays_from, sector_xor};
+use super::star::{StarOutline, pseudo_angle, rays_from, reach, sector_xor};
 use crate::geometry::DVec2;
 
 /// A polygon edge seen from the centre: from `lo` counter-clockwise to `hi`, relative
@@ -21,13 +21,6 @@ struct Edge {
     lo: DVec2,
     hi: DVec2,
     winding: i32,
-}
-
-/// Where the ray along `d` meets the line through `e`, as a multiple of `d`.
-fn reach(d: DVec2, e: (DVec2, DVec2)) -> f64 {
-    let (p, q) = e;
-    let along = q - p;
-    p.perp_dot(along) / d.perp_dot(along)
 }
 
 /// Area of the symmetric difference of `star` (star-shaped about `centre`) and the
