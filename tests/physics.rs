@@ -259,14 +259,16 @@ fn boats_meeting_head_on_give_way_instead_of_jamming() {
     // filament, and two boats meet nose to nose on its banks. Without avoidance they
     // push against each other, the current pressing them together, from about 650 s
     // to the end: the spacing is never regained and δ reaches 346 %. Giving way, they
-    // pass, the fleet spreads again after 70 s, and δ is 7.71 / 30.9 % (README,
-    // "Keeping clear"). Measured without: 34.5 / 346 %, 250 s within 1.2 hull lengths.
+    // pass, the fleet spreads again after 70 s, and δ is 7.44 / 42.7 % (README,
+    // "Keeping clear"; 7.71 / 30.9 % before the cut kept to the near pass, which
+    // moved the labels on the folded patch). Measured without: 34.5 / 346 %, 250 s
+    // within 1.2 hull lengths.
     let mut s = common::scenario("advected-dye");
     (s.seed, s.duration) = (5, 900.0);
     let ((mean, max), warnings, gave_way, close) = run_counting_close_passes(&s);
     assert_eq!(close, 0.0, "no two boats within 1.2 hull lengths");
     assert!(gave_way >= 2, "{gave_way} give-way events");
-    assert!(mean < 0.08 && max < 0.31, "δ {mean:.4} / {max:.4}");
+    assert!(mean < 0.08 && max < 0.45, "δ {mean:.4} / {max:.4}");
     let lost: Vec<&String> = warnings.iter().filter(|w| w.contains("lost their even spacing")).collect();
     assert!(lost.len() == 1 && lost[0].contains("for 70 s from 620.0 s"), "{warnings:?}");
 

@@ -75,6 +75,25 @@ fn boats_acquire_a_small_dye_patch_quickly_and_enclose_it() {
 }
 
 #[test]
+fn a_small_dye_patch_keeps_its_labels_over_the_whole_run() {
+    // The half-size patch is about 0.45 m across, under twice the cut line's reach
+    // (0.26 m): the line crossed the successor's newer pass on the far side, and a
+    // line repeated with no new crossing cut there once rounding hid the near one.
+    // Measured over 600 s: δ 8.70 % against the baseline's 24.5 %, label error (RMS)
+    // 0.024 m; before, 18.4 against 30.1 % and 0.074 m. With true labels: 4.51 %.
+    let mut s = half_size_recorded_dye();
+    s.duration = 600.0;
+    let out = runner::run(&s, &RunOptions::default()).unwrap().summary;
+    assert!(
+        mean(&out.delta) < 0.5 * mean(&out.baseline_delta),
+        "{:?} vs {:?}",
+        out.delta,
+        out.baseline_delta
+    );
+    assert!(mean(&out.label_error_m) < 0.05, "{:?}", out.label_error_m);
+}
+
+#[test]
 fn shipped_physics_scenarios_keep_their_accuracy() {
     // Measured: recorded-dye 1.88 % against the baseline's 16.3 %; paper-analytic-boats
     // 8.04 % against 12.4 % (0.65; goal 0.5, under the floor its fleet's mean GPS bias

@@ -108,7 +108,8 @@ fn paper_analytic_summary_is_unchanged() {
 /// (`CurveFit::normal_residuals`); with a finite difference, δ differed by 2e-8 relative.
 /// Re-pinned again for the boats' speed from a Kalman filter of their fixes
 /// (`control::motion`): enclosed at 45.9 s, δ 8.80 / 15.8 %. And for the fit's
-/// forgetting factor, shipped at 0.99: δ 8.04 / 14.7 %.
+/// forgetting factor, shipped at 0.99: δ 8.04 / 14.7 %. And for the cut that keeps
+/// to the near pass (`sampling::cut::NEAR_BAND`): δ 8.05 / 14.4 %.
 #[test]
 fn paper_analytic_boats_summary_is_unchanged() {
     let out = runner::run(&with_paper_model("paper-analytic-boats"), &RunOptions::default()).unwrap();
@@ -117,14 +118,14 @@ fn paper_analytic_boats_summary_is_unchanged() {
         &out.summary,
         &Pinned {
             enclosed_at_s: 45.875,
-            samples: 2665,
-            ring_messages: 12225,
-            ring_bytes: 58833909,
-            delta: [0.08035323100840829, 0.14716149281091132, 0.07862617998932805],
-            forecast_delta: [0.1956950491038392, 0.340034931155491, 0.15247730029106035],
-            baseline_delta: [0.12442381367958312, 0.21244535350164528, 0.1133634855473274],
-            tracking_error_m: [0.12564557054986647, 0.2934524793099009, 0.05410512986239908],
-            distribution_error: [1.4200271565978713, 8.778918501946526, 0.868409839660868],
+            samples: 2666,
+            ring_messages: 12226,
+            ring_bytes: 58833949,
+            delta: [0.08045111448623869, 0.14411819129547015, 0.07787626273087697],
+            forecast_delta: [0.19529607828835133, 0.35293632423706817, 0.1643549787920397],
+            baseline_delta: [0.12610381318279879, 0.21244535350164523, 0.12587904501536318],
+            tracking_error_m: [0.12512566967790972, 0.2934524793099009, 0.0746591298040197],
+            distribution_error: [1.3594652050973002, 8.778918501946526, 1.9043161171667222],
         },
     );
 }

@@ -4,10 +4,12 @@
 //! intersected with the robot's own path P_i. Only the part of the line within
 //! `radius` of z_{i−1} counts, so that the far side of the region is never taken
 //! for the near one. Of several crossings the most recent is used (the paper's
-//! first special case). Where ż = 0, or the line misses the path (a static
-//! boundary, a tangential ż), the nearest point of the path to z_{i−1} is used if
-//! it lies within `radius`/2 and is not the path's oldest end (the paper's second
-//! special case, p_i = z_{i−1}).
+//! first special case), among those near z_{i−1}: within [`NEAR_BAND`]·`radius` of
+//! the nearest. On a boundary hardly wider than the radius the line reaches the
+//! far side, whose stretch of path is the newer one. Where ż = 0, or the line
+//! misses the path (a static boundary, a tangential ż), the nearest point of the
+//! path to z_{i−1} is used if it lies within `radius`/2 and is not the path's
+//! oldest end (the paper's second special case, p_i = z_{i−1}).
 //!
 //! A fast boundary moves further than the fixed radius between two neighbours'
 //! passes. After enclosure, where ż is the measured boundary velocity and the fixed
@@ -21,6 +23,11 @@ use crate::geometry::{DVec2, closest_on_segment, segment_intersection};
 /// Allowance on the boundary's drift since a segment was laid: ż changes along the
 /// way and the track is not exactly where the boundary was.
 pub const DRIFT_MARGIN: f64 = 1.5;
+
+/// How much further from z than the nearest crossing, as a share of the radius, a
+/// crossing may lie and still count as the same pass of the boundary: a zig-zag's
+/// crossings spread over its tracking band, the far side lies a region's width away.
+pub const NEAR_BAND: f64 = 0.5;
 
 /// One point of a robot's path, with its curve parameter once one is assigned.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -77,7 +84,7 @@ pub fn find_cut(path: &VecDeque<PathPoint>, z: DVec2, zdot: DVec2, radius: f64) 
     if path.len() < 2 {
         return None;
     }
-    crossing(path, z, zdot, |_| radius).or_else(|| nearest(path, z, radius))
+    crossing(path, z, zdot, radius, |_| radius).or_else(|| nearest(path, z, radius))
 }
 
 /// [`find_cut`], and where it finds nothing and `now` (the time of `z`) is given, the
@@ -96,26 +103,49 @@ pub fn find_cut_drifting(
     find_cut(path, z, zdot, radius).or_else(|| {
         let now = now.filter(|_| path.len() >= 2)?;
         let speed = DRIFT_MARGIN * zdot.length();
-        crossing(path, z, zdot, |t| radius + speed * (now - t).max(0.0))
+        crossing(path, z, zdot, radius, |t| radius + speed * (now - t).max(0.0))
     })
 }
 
-/// The most recent crossing of the line through `z` along `zdot`, where the line
-/// reaches `reach(t)` either side of `z` for a segment whose older end was laid at t.
-fn crossing(path: &VecDeque<PathPoint>, z: DVec2, zdot: DVec2, reach: impl Fn(f64) -> f64) -> Option<Cut> {
+/// The most recent crossing of the line through `z` along `zdot` that lies within
+/// [`NEAR_BAND`]·`radius` of the nearest one, where the line reaches `reach(t)`
+/// either side of `z` for a segment whose older end was laid at t.
+fn crossing(
+    path: &VecDeque<PathPoint>,
+    z: DVec2,
+    zdot: DVec2,
+    radius: f64,
+    reach: impl Fn(f64) -> f64,
+) -> Option<Cut> {
     let dir = zdot.normalize_or_zero();
     if dir == DVec2::ZERO {
         return None;
     }
-    (0..path.len() - 1).rev().find_map(|i| {
-        let (p, q) = (path[i].p, path[i + 1].p);
-        let r = reach(path[i].t);
-        segment_intersection(z - dir * r, z + dir * r, p, q).map(|(_, v)| Cut {
-            index: i,
-            u: v,
-            point: p.lerp(q, v),
+    // Newest first, each with its distance from z.
+    let crossings: Vec<(Cut, f64)> = (0..path.len() - 1)
+        .rev()
+        .filter_map(|i| {
+            let (p, q) = (path[i].p, path[i + 1].p);
+            let r = reach(path[i].t);
+            segment_intersection(z - dir * r, z + dir * r, p, q)
+                .map(|(u, v)| (Cut { index: i, u: v, point: p.lerp(q, v) }, ((2.0 * u - 1.0) * r).abs()))
         })
-    })
+        .collect();
+    // A path cut by this line before starts on it, though rounding may put the start
+    // just outside its first segment: that is the near pass, found or not. Missed, a
+    // line repeated (no new crossing from the predecessor) cut at its far reach.
+    let start = starts_on_line(path, z, dir, reach(path[0].t)).unwrap_or(f64::INFINITY);
+    let nearest = crossings.iter().map(|(_, d)| *d).fold(start, f64::min);
+    crossings.into_iter().find(|(_, d)| *d <= nearest + NEAR_BAND * radius).map(|(c, _)| c)
+}
+
+/// The distance from `z` along the line of the path's first point, if that point lies
+/// on the line (to rounding) within `reach` of `z`.
+fn starts_on_line(path: &VecDeque<PathPoint>, z: DVec2, dir: DVec2, reach: f64) -> Option<f64> {
+    let w = path[0].p - z;
+    let (along, off) = (w.dot(dir), w.perp_dot(dir));
+    let scale = reach.max(path[0].p.distance(path[1].p));
+    (off.abs() <= 1e-9 * scale && along.abs() <= reach).then_some(along.abs())
 }
 
 /// The nearest point counts only if the predecessor has reached the path: not its
@@ -176,6 +206,34 @@ mod tests {
             .collect();
         let cut = find_cut(&path, DVec2::new(2.0, 1.0), DVec2::new(0.0, 1.0), 5.0).unwrap();
         assert_eq!(cut.index, 4);
+    }
+
+    #[test]
+    fn a_newer_pass_on_the_far_side_is_not_taken_for_the_near_one() {
+        // A small loop: the path passes x = 2 at y = 0 (older), then at y = 0.9 (newer),
+        // and the predecessor at (2, 0.05) has a line that reaches both.
+        let pts = [(1.0, 0.0), (3.0, 0.0), (3.0, 0.9), (1.0, 0.9)];
+        let path: VecDeque<PathPoint> = pts
+            .iter()
+            .enumerate()
+            .map(|(k, &(x, y))| PathPoint::laid(k as f64, DVec2::new(x, y), 0.0, true))
+            .collect();
+        let z = DVec2::new(2.0, 0.05);
+        let cut = find_cut(&path, z, DVec2::new(0.0, 1.0), 1.0).unwrap();
+        assert_eq!(cut.index, 0);
+        assert!((cut.point - DVec2::new(2.0, 0.0)).length() < 1e-12);
+        // Cut there, the path starts on the line, and the same line cuts it there again.
+        let mut cut_path = path.clone();
+        apply_cut(&mut cut_path, &find_cut(&path, z, DVec2::new(0.0, 1.0), 1.0).unwrap());
+        let again = find_cut(&cut_path, z, DVec2::new(0.0, 1.0), 1.0).unwrap();
+        assert_eq!((again.index, again.u), (0, 0.0));
+        // Rounding put the start just off the line, outside its first segment: still
+        // the near pass, and the far one is not taken (nor is the path's oldest end).
+        cut_path[0].p.x += 1e-13;
+        assert_eq!(find_cut(&cut_path, z, DVec2::new(0.0, 1.0), 1.0), None);
+        // Both passes near z (within half the radius of each other): the newer one.
+        let cut = find_cut(&path, DVec2::new(2.0, 0.45), DVec2::new(0.0, 1.0), 1.0).unwrap();
+        assert_eq!(cut.index, 2);
     }
 
     #[test]
