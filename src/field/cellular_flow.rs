@@ -8,7 +8,12 @@
 
 use std::f64::consts::{PI, TAU};
 
+use rayon::prelude::*;
+
 use crate::geometry::DVec2;
+
+/// Points a worker steps at a time: about 15 µs of work, well over a hand-off.
+const RK4_CHUNK: usize = 128;
 
 #[derive(Debug, Clone)]
 pub struct CellularFlow {
@@ -52,12 +57,17 @@ impl CellularFlow {
     }
 
     /// One classical Runge–Kutta step of each of `points`: a contour's hundreds of
-    /// vertices share the cells' shift at each stage's time, found once.
+    /// vertices share the cells' shift at each stage's time, found once. The points
+    /// move independently, so they are shared among the workers (the same numbers
+    /// however they are split): the step's eight sine-cosine pairs a point were a
+    /// fifth of an advected run's main thread.
     pub fn rk4_all(&self, points: &mut [DVec2], t: f64, h: f64) {
         let shifts = self.stage_shifts(t, h);
-        for p in points {
-            *p = self.rk4_shifted(*p, h, shifts);
-        }
+        points.par_chunks_mut(RK4_CHUNK).for_each(|chunk| {
+            for p in chunk {
+                *p = self.rk4_shifted(*p, h, shifts);
+            }
+        });
     }
 
     /// The shifts at t, t + h/2 and t + h.
