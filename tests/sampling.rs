@@ -79,18 +79,43 @@ fn a_small_dye_patch_keeps_its_labels_over_the_whole_run() {
     // The half-size patch is about 0.45 m across, under twice the cut line's reach
     // (0.26 m): the line crossed the successor's newer pass on the far side, and a
     // line repeated with no new crossing cut there once rounding hid the near one.
-    // Measured over 600 s: δ 8.70 % against the baseline's 24.5 %, label error (RMS)
-    // 0.024 m; before, 18.4 against 30.1 % and 0.074 m. With true labels: 4.51 %.
+    // Now the cut keeps to the near pass, within ℓ/4π of the predecessor. Measured
+    // over 600 s: δ 4.14 % against the baseline's 24.3 % and 4.51 % with true
+    // labels, label error (RMS) 0.014 m; before, 18.4 against 30.1 % and 0.074 m.
     let mut s = half_size_recorded_dye();
     s.duration = 600.0;
-    let out = runner::run(&s, &RunOptions::default()).unwrap().summary;
+    let mut truth = s.clone();
+    truth.sampling.labels = LabelSource::Truth;
+    let (out, truth) = (run_summary(&s), run_summary(&truth));
     assert!(
         mean(&out.delta) < 0.5 * mean(&out.baseline_delta),
         "{:?} vs {:?}",
         out.delta,
         out.baseline_delta
     );
-    assert!(mean(&out.label_error_m) < 0.05, "{:?}", out.label_error_m);
+    assert!(mean(&out.delta) < 1.25 * mean(&truth.delta), "{:?} vs {:?}", out.delta, truth.delta);
+    assert!(mean(&out.label_error_m) < 0.03, "{:?}", out.label_error_m);
+}
+
+#[test]
+fn a_dye_patch_a_third_the_size_is_estimated() {
+    // 0.3 m across, barely more than the line's fixed reach: before the reach was
+    // bounded by the loop's length no estimate was made in 590 s. Measured: δ 17.9 %
+    // against the baseline's 30.0 % (12.5 % with true labels).
+    let text = std::fs::read_to_string(common::repo().join("scenarios/recorded-dye.toml")).unwrap();
+    let s = common::scenario_from(&text.replace("scale = 30.0", "scale = 10.0"));
+    let out = run_summary(&s);
+    assert!(out.first_estimate_at_s.is_some_and(|t| t < 150.0), "{:?}", out.first_estimate_at_s);
+    assert!(
+        mean(&out.delta) < 0.75 * mean(&out.baseline_delta),
+        "{:?} vs {:?}",
+        out.delta,
+        out.baseline_delta
+    );
+}
+
+fn run_summary(s: &Scenario) -> boundary_fleet::simulation::Summary {
+    runner::run(s, &RunOptions::default()).unwrap().summary
 }
 
 #[test]

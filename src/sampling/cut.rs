@@ -81,10 +81,31 @@ impl Cut {
 
 /// Find the cut of `path` (oldest first) by the line through `z` along `zdot`.
 pub fn find_cut(path: &VecDeque<PathPoint>, z: DVec2, zdot: DVec2, radius: f64) -> Option<Cut> {
+    find_cut_within(path, z, zdot, radius, f64::INFINITY)
+}
+
+/// [`find_cut`], counting only what lies within `limit` of `z` (crossings, and the
+/// nearest point): on a loop hardly wider than the radius, the line would reach its
+/// far side (see [`reach_on_a_loop`]).
+pub fn find_cut_within(
+    path: &VecDeque<PathPoint>,
+    z: DVec2,
+    zdot: DVec2,
+    radius: f64,
+    limit: f64,
+) -> Option<Cut> {
     if path.len() < 2 {
         return None;
     }
-    crossing(path, z, zdot, radius, |_| radius).or_else(|| nearest(path, z, radius))
+    crossing(path, z, zdot, radius, |_| radius, limit).or_else(|| nearest(path, z, radius.min(limit)))
+}
+
+/// How far from z a cut may lie on a loop of length `length`: half the radius of a
+/// circle that long, `length` / 4π. A line through a point of a circle, along its
+/// normal, then stops halfway to the centre. Paths hug the edge far closer than that
+/// (the tank's by 2–5 cm, against 0.12 m on the recorded dye at half its size).
+pub fn reach_on_a_loop(length: f64) -> f64 {
+    length / (4.0 * std::f64::consts::PI)
 }
 
 /// [`find_cut`], and where it finds nothing and `now` (the time of `z`) is given, the
@@ -93,29 +114,33 @@ pub fn find_cut(path: &VecDeque<PathPoint>, z: DVec2, zdot: DVec2, radius: f64) 
 /// since the boundary has moved about |ż|·(now − t) since. Without this a fast
 /// boundary outruns the fixed radius when neighbours are seconds apart, and each
 /// uncut path makes its ℓ_i, and so every s after it, too large.
+/// The fixed radius counts only what lies within `limit` of `z` ([`find_cut_within`]).
 pub fn find_cut_drifting(
     path: &VecDeque<PathPoint>,
     z: DVec2,
     zdot: DVec2,
     radius: f64,
+    limit: f64,
     now: Option<f64>,
 ) -> Option<Cut> {
-    find_cut(path, z, zdot, radius).or_else(|| {
+    find_cut_within(path, z, zdot, radius, limit).or_else(|| {
         let now = now.filter(|_| path.len() >= 2)?;
         let speed = DRIFT_MARGIN * zdot.length();
-        crossing(path, z, zdot, radius, |t| radius + speed * (now - t).max(0.0))
+        crossing(path, z, zdot, radius, |t| radius + speed * (now - t).max(0.0), f64::INFINITY)
     })
 }
 
 /// The most recent crossing of the line through `z` along `zdot` that lies within
 /// [`NEAR_BAND`]·`radius` of the nearest one, where the line reaches `reach(t)`
-/// either side of `z` for a segment whose older end was laid at t.
+/// either side of `z` for a segment whose older end was laid at t, and no further
+/// than `limit`.
 fn crossing(
     path: &VecDeque<PathPoint>,
     z: DVec2,
     zdot: DVec2,
     radius: f64,
     reach: impl Fn(f64) -> f64,
+    limit: f64,
 ) -> Option<Cut> {
     let dir = zdot.normalize_or_zero();
     if dir == DVec2::ZERO {
@@ -130,11 +155,12 @@ fn crossing(
             segment_intersection(z - dir * r, z + dir * r, p, q)
                 .map(|(u, v)| (Cut { index: i, u: v, point: p.lerp(q, v) }, ((2.0 * u - 1.0) * r).abs()))
         })
+        .filter(|(_, d)| *d <= limit)
         .collect();
     // A path cut by this line before starts on it, though rounding may put the start
     // just outside its first segment: that is the near pass, found or not. Missed, a
     // line repeated (no new crossing from the predecessor) cut at its far reach.
-    let start = starts_on_line(path, z, dir, reach(path[0].t)).unwrap_or(f64::INFINITY);
+    let start = starts_on_line(path, z, dir, reach(path[0].t).min(limit)).unwrap_or(f64::INFINITY);
     let nearest = crossings.iter().map(|(_, d)| *d).fold(start, f64::min);
     crossings.into_iter().find(|(_, d)| *d <= nearest + NEAR_BAND * radius).map(|(c, _)| c)
 }
@@ -237,21 +263,53 @@ mod tests {
     }
 
     #[test]
+    fn on_a_small_loop_the_line_stops_short_of_the_far_side() {
+        // Most of a circle of radius 1, from just past (1, 0) round to (0, −1): the
+        // predecessor at (1.02, 0) has not been passed yet, and its normal line,
+        // reaching 2.5, crosses only the far side at (−1, 0).
+        let path: VecDeque<PathPoint> = (0..=40)
+            .map(|k| {
+                let a = 0.05 + (1.5 * std::f64::consts::PI - 0.05) * k as f64 / 40.0;
+                PathPoint::laid(k as f64, DVec2::new(a.cos(), a.sin()), 0.0, true)
+            })
+            .collect();
+        let limit = reach_on_a_loop(std::f64::consts::TAU);
+        assert!((limit - 0.5).abs() < 1e-12, "half the radius: {limit}");
+        let (z, zdot) = (DVec2::new(1.02, 0.0), DVec2::new(1.0, 0.0));
+        let far = find_cut(&path, z, zdot, 2.5).unwrap();
+        assert!((far.point - DVec2::new(-1.0, 0.0)).length() < 1e-2, "{:?}", far.point);
+        assert_eq!(find_cut_within(&path, z, zdot, 2.5, limit), None);
+        // Once the path reaches past the line, its near crossing.
+        let mut reached = path.clone();
+        reached.push_front(PathPoint::laid(-1.0, DVec2::new(1.0, -0.05), 0.0, true));
+        let near = find_cut_within(&reached, z, zdot, 2.5, limit).unwrap();
+        assert!(near.index == 0 && (near.point.x - 1.0).abs() < 2e-3, "{:?}", near.point);
+    }
+
+    #[test]
     fn a_measured_zdot_reaches_as_far_as_the_boundary_drifted() {
         // Laid at t = 0; at t = 10 the boundary, moving at 5 m/s, is 50 m further on.
         let path: VecDeque<PathPoint> =
             line_path(10).into_iter().map(|p| PathPoint { t: 0.0, ..p }).collect();
         let (z, zdot) = (DVec2::new(3.5, 50.0), DVec2::new(0.0, 5.0));
         assert!(find_cut(&path, z, zdot, 5.0).is_none());
-        assert!(find_cut_drifting(&path, z, zdot, 5.0, None).is_none(), "no time: the fixed radius");
+        assert!(
+            find_cut_drifting(&path, z, zdot, 5.0, f64::INFINITY, None).is_none(),
+            "no time: the fixed radius"
+        );
         // 5 + 1.5 · 5 m/s · 10 s = 80 m of reach.
-        let cut = find_cut_drifting(&path, z, zdot, 5.0, Some(10.0)).unwrap();
+        let cut = find_cut_drifting(&path, z, zdot, 5.0, f64::INFINITY, Some(10.0)).unwrap();
         assert_eq!(cut.index, 3);
         assert!((cut.point - DVec2::new(3.5, 0.0)).length() < 1e-12);
-        assert!(find_cut_drifting(&path, DVec2::new(3.5, 90.0), zdot, 5.0, Some(10.0)).is_none());
+        assert!(
+            find_cut_drifting(&path, DVec2::new(3.5, 90.0), zdot, 5.0, f64::INFINITY, Some(10.0)).is_none()
+        );
         // Within the fixed radius the drift changes nothing.
         let near = DVec2::new(3.5, 1.0);
-        assert_eq!(find_cut_drifting(&path, near, zdot, 5.0, Some(10.0)), find_cut(&path, near, zdot, 5.0));
+        assert_eq!(
+            find_cut_drifting(&path, near, zdot, 5.0, f64::INFINITY, Some(10.0)),
+            find_cut(&path, near, zdot, 5.0)
+        );
     }
 
     #[test]

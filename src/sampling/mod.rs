@@ -421,10 +421,17 @@ impl CooperativeSampler {
             }
             (pred != i).then_some(pred)
         };
+        // Once enclosed, ℓ (the last period's, as the label token carries it) bounds
+        // how far a line may reach on a small loop.
+        let limit = if enclosed && self.total_length > 0.0 {
+            cut::reach_on_a_loop(self.total_length)
+        } else {
+            f64::INFINITY
+        };
         let cut_by_line_of = |robots: &[RobotSampler], i: usize, pred: Option<usize>| {
             pred.and_then(|k| robots[k].latest).and_then(|z| {
                 let now = drifting.then_some(z.t);
-                find_cut_drifting(&robots[i].path, z.p, z.zdot, self.cut_radius, now)
+                find_cut_drifting(&robots[i].path, z.p, z.zdot, self.cut_radius, limit, now)
             })
         };
         let mut cuts = Vec::with_capacity(members.len());
