@@ -6,10 +6,11 @@
 //! for the near one. Of several crossings the most recent is used (the paper's
 //! first special case), among those near z_{i−1}: within [`NEAR_BAND`]·`radius` of
 //! the nearest. On a boundary hardly wider than the radius the line reaches the
-//! far side, whose stretch of path is the newer one. Where ż = 0, or the line
-//! misses the path (a static boundary, a tangential ż), the nearest point of the
-//! path to z_{i−1} is used if it lies within `radius`/2 and is not the path's
-//! oldest end (the paper's second special case, p_i = z_{i−1}).
+//! far side, whose stretch of path is the newer one; once the loop's length is
+//! known, nothing further than [`reach_on_a_loop`] of it counts. Where ż = 0, or
+//! the line misses the path (a static boundary, a tangential ż), the nearest point
+//! of the path to z_{i−1} is used if it lies within `radius`/2 and is not the
+//! path's oldest end (the paper's second special case, p_i = z_{i−1}).
 //!
 //! A fast boundary moves further than the fixed radius between two neighbours'
 //! passes. After enclosure, where ż is the measured boundary velocity and the fixed
@@ -114,6 +115,7 @@ pub fn reach_on_a_loop(length: f64) -> f64 {
 /// since the boundary has moved about |ż|·(now − t) since. Without this a fast
 /// boundary outruns the fixed radius when neighbours are seconds apart, and each
 /// uncut path makes its ℓ_i, and so every s after it, too large.
+///
 /// The fixed radius counts only what lies within `limit` of `z` ([`find_cut_within`]).
 pub fn find_cut_drifting(
     path: &VecDeque<PathPoint>,
