@@ -23,8 +23,8 @@ use i_overlay::i_float::float::rect::FloatRect;
 use i_overlay::i_float::int::point::IntPoint;
 use i_overlay::i_shape::flat::buffer::FlatContoursBuffer;
 
-use super::star::{StarOutline, xor_area};
-use super::sweep::xor_area_with_polygon;
+use super::star::{StarOutline, rays_from, xor_area};
+use super::sweep::{xor_area_with_polygon, xor_area_with_rays};
 use crate::geometry::DVec2;
 
 /// An axis-aligned box around some points, as i_overlay sizes its integer grid.
@@ -152,10 +152,13 @@ impl TrueRegion {
     pub fn delta(&self, estimate: &[DVec2]) -> f64 {
         let Some(truth_bounds) = self.bounds.filter(|_| self.area > 0.0) else { return f64::NAN };
         if let Some((centre, truth)) = &self.star {
-            if let Some(estimate) = StarOutline::new(estimate, *centre) {
-                return xor_area(truth, &estimate) / self.area;
-            }
-            if let Some(xor) = xor_area_with_polygon(truth, estimate, *centre) {
+            // The estimate's rays are collected once: summed by sectors if star-shaped
+            // too, swept if not.
+            let xor = match StarOutline::from_rays(rays_from(estimate, *centre)) {
+                Ok(estimate) => Some(xor_area(truth, &estimate)),
+                Err(rays) => xor_area_with_rays(truth, &rays),
+            };
+            if let Some(xor) = xor {
                 return xor / self.area;
             }
         } else if let Some(xor) = centroid(estimate).and_then(|c| {

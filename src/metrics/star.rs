@@ -26,29 +26,41 @@ impl StarOutline {
     /// polygons whose every ray from `centre` leaves them once. Repeated
     /// consecutive vertices (a closing copy of the first) are dropped.
     pub fn new(polygon: &[DVec2], centre: DVec2) -> Option<Self> {
-        let mut rays = rays_from(polygon, centre);
+        Self::from_rays(rays_from(polygon, centre)).ok()
+    }
+
+    /// [`StarOutline::new`] from the polygon's [`rays_from`] its centre; where they are
+    /// not star-shaped, hands them back as they came, for [`super::sweep`].
+    pub(super) fn from_rays(mut rays: Vec<DVec2>) -> Result<Self, Vec<DVec2>> {
         if rays.len() < 3 {
-            return None;
+            return Err(rays);
         }
         fn turn(rays: &[DVec2], i: usize) -> f64 {
             rays[i].perp_dot(rays[(i + 1) % rays.len()])
         }
-        if turn(&rays, 0) < 0.0 {
-            rays.reverse();
+        // Every edge turns the way the first does, checked before anything is reversed.
+        let way = if turn(&rays, 0) < 0.0 { -1.0 } else { 1.0 };
+        if !(0..rays.len()).all(|i| way * turn(&rays, i) > 0.0) {
+            return Err(rays);
         }
-        if !(0..rays.len()).all(|i| turn(&rays, i) > 0.0) {
-            return None;
+        if way < 0.0 {
+            rays.reverse();
         }
         let keys: Vec<f64> = rays.iter().map(|&r| pseudo_angle(r)).collect();
         // Every step turns counter-clockwise by less than half a turn, so the key
         // falls only where the boundary passes +x: once per turn about the centre.
         let wraps: Vec<usize> = (0..keys.len()).filter(|&i| keys[(i + 1) % keys.len()] < keys[i]).collect();
-        let [last] = wraps[..] else { return None };
+        let [last] = wraps[..] else {
+            if way < 0.0 {
+                rays.reverse();
+            }
+            return Err(rays);
+        };
         let first = (last + 1) % rays.len();
         rays.rotate_left(first);
         let mut keys = keys;
         keys.rotate_left(first);
-        Some(Self { rays, keys })
+        Ok(Self { rays, keys })
     }
 
     /// The area, by the triangle fan from the centre.

@@ -28,7 +28,11 @@ struct Edge {
 /// centre is degenerate (a vertex on it, an edge through it, fewer than three
 /// vertices): the clipper takes those.
 pub fn xor_area_with_polygon(star: &StarOutline, polygon: &[DVec2], centre: DVec2) -> Option<f64> {
-    let rays = rays_from(polygon, centre);
+    xor_area_with_rays(star, &rays_from(polygon, centre))
+}
+
+/// [`xor_area_with_polygon`] from the polygon's [`rays_from`] the centre.
+pub fn xor_area_with_rays(star: &StarOutline, rays: &[DVec2]) -> Option<f64> {
     if rays.len() < 3 || rays.contains(&DVec2::ZERO) {
         return None;
     }
