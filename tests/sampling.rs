@@ -13,6 +13,10 @@ fn mean(s: &boundary_fleet::metrics::stats::StatsSummary) -> f64 {
     s.mean.unwrap()
 }
 
+fn run_summary(s: &Scenario) -> boundary_fleet::simulation::Summary {
+    runner::run(s, &RunOptions::default()).unwrap().summary
+}
+
 /// Mean distance of the window's samples to the true boundary at their own times,
 /// with the GPS error switched off, so what is left is where the samples were taken.
 fn sample_offset(mode: SamplingMode) -> f64 {
@@ -48,16 +52,21 @@ fn the_relative_gps_bias_improves_a_biased_fleet() {
         let mut s = common::scenario("paper-analytic-boats");
         s.duration = 600.0;
         s.estimator.relative_gps_bias = correct;
-        runner::run(&s, &RunOptions::default()).unwrap().summary
+        run_summary(&s)
     };
     let (off, on) = (run(false), run(true));
     assert!(mean(&on.delta) < 0.9 * mean(&off.delta), "{:?} vs {:?}", on.delta, off.delta);
 }
 
-fn half_size_recorded_dye() -> Scenario {
+/// The shipped recorded-dye scenario with its contour scaled by `scale` (shipped: 30).
+fn recorded_dye_scaled(scale: f64) -> Scenario {
     let text = std::fs::read_to_string(common::repo().join("scenarios/recorded-dye.toml")).unwrap();
     assert!(text.contains("scale = 30.0"), "the shipped scale is 30");
-    let mut s = common::scenario_from(&text.replace("scale = 30.0", "scale = 15.0"));
+    common::scenario_from(&text.replace("scale = 30.0", &format!("scale = {scale:?}")))
+}
+
+fn half_size_recorded_dye() -> Scenario {
+    let mut s = recorded_dye_scaled(15.0);
     s.duration = 130.0;
     s
 }
@@ -66,7 +75,7 @@ fn half_size_recorded_dye() -> Scenario {
 fn boats_acquire_a_small_dye_patch_quickly_and_enclose_it() {
     // The recorded dye at half its size starts smaller than the tank boats' old
     // search arc (radius 0.67 m); one boat needed 280 s to lock on.
-    let out = runner::run(&half_size_recorded_dye(), &RunOptions::default()).unwrap().summary;
+    let out = run_summary(&half_size_recorded_dye());
     assert_eq!(out.acquired_at_s.len(), 3);
     for (i, t) in out.acquired_at_s.iter().enumerate() {
         assert!(t.is_some_and(|t| t <= 60.0), "boat {i} acquired at {t:?}");
@@ -102,9 +111,7 @@ fn a_dye_patch_a_third_the_size_is_estimated() {
     // 0.3 m across, barely more than the line's fixed reach: before the reach was
     // bounded by the loop's length no estimate was made in 590 s. Measured: δ 17.9 %
     // against the baseline's 30.0 % (12.5 % with true labels).
-    let text = std::fs::read_to_string(common::repo().join("scenarios/recorded-dye.toml")).unwrap();
-    let s = common::scenario_from(&text.replace("scale = 30.0", "scale = 10.0"));
-    let out = run_summary(&s);
+    let out = run_summary(&recorded_dye_scaled(10.0));
     assert!(out.first_estimate_at_s.is_some_and(|t| t < 150.0), "{:?}", out.first_estimate_at_s);
     assert!(
         mean(&out.delta) < 0.75 * mean(&out.baseline_delta),
@@ -114,16 +121,12 @@ fn a_dye_patch_a_third_the_size_is_estimated() {
     );
 }
 
-fn run_summary(s: &Scenario) -> boundary_fleet::simulation::Summary {
-    runner::run(s, &RunOptions::default()).unwrap().summary
-}
-
 #[test]
 fn shipped_physics_scenarios_keep_their_accuracy() {
     // Measured: recorded-dye 1.88 % against the baseline's 16.3 %; paper-analytic-boats
     // 8.04 % against 12.4 % (0.65; goal 0.5, under the floor its fleet's mean GPS bias
     // sets: README); advected-dye in `relabelling_cuts_the_advected_patchs_error`.
-    let rec = runner::run(&common::scenario("recorded-dye"), &RunOptions::default()).unwrap().summary;
+    let rec = run_summary(&common::scenario("recorded-dye"));
     assert!(
         mean(&rec.delta) < 0.5 * mean(&rec.baseline_delta),
         "{:?} vs {:?}",
@@ -131,7 +134,7 @@ fn shipped_physics_scenarios_keep_their_accuracy() {
         rec.baseline_delta
     );
     assert!(mean(&rec.delta) < 0.025, "{:?}", rec.delta);
-    let pab = runner::run(&common::scenario("paper-analytic-boats"), &RunOptions::default()).unwrap().summary;
+    let pab = run_summary(&common::scenario("paper-analytic-boats"));
     assert!(mean(&pab.delta) < 0.085, "{:?}", pab.delta);
     assert!(
         mean(&pab.delta) < 0.7 * mean(&pab.baseline_delta),
@@ -154,8 +157,8 @@ fn forgetting_old_samples_cuts_every_physics_scenarios_error() {
         assert_eq!(shipped.estimator.forgetting, lambda, "{name}");
         let mut sliding = shipped.clone();
         sliding.estimator.forgetting = 1.0;
-        let on = runner::run(&shipped, &RunOptions::default()).unwrap().summary;
-        let off = runner::run(&sliding, &RunOptions::default()).unwrap().summary;
+        let on = run_summary(&shipped);
+        let off = run_summary(&sliding);
         assert!(mean(&on.delta) < share * mean(&off.delta), "{name}: {:?} vs {:?}", on.delta, off.delta);
     }
 }
@@ -170,8 +173,7 @@ fn carried_labels_cut_the_advected_patchs_error() {
     assert_eq!(shipped.sampling.labels, LabelSource::Carried);
     let mut laid = shipped.clone();
     laid.sampling.labels = LabelSource::Ring;
-    let run = |s: &Scenario| runner::run(s, &RunOptions::default()).unwrap().summary;
-    let (carried, laid) = (run(&shipped), run(&laid));
+    let (carried, laid) = (run_summary(&shipped), run_summary(&laid));
     assert_eq!(carried.tracking_error_m, laid.tracking_error_m);
     assert_eq!(carried.distribution_error, laid.distribution_error);
     assert_eq!(carried.sample_offset_m, laid.sample_offset_m);
@@ -224,8 +226,7 @@ fn relabelling_cuts_the_advected_patchs_error() {
     let mut ring_labels = shipped.clone();
     ring_labels.estimator.relabel = 0.0;
     ring_labels.estimator.relabel_to = RelabelTarget::Parameter;
-    let run = |s: &Scenario| runner::run(s, &RunOptions::default()).unwrap().summary;
-    let (on, parameter, off) = (run(&shipped), run(&to_parameter), run(&ring_labels));
+    let (on, parameter, off) = (run_summary(&shipped), run_summary(&to_parameter), run_summary(&ring_labels));
     // Measured: δ mean 4.13 % (arc length), 4.61 % (parameter), 5.34 % (ring's
     // labels); max 6.89, 7.27, 9.68 %.
     assert!(mean(&parameter.delta) < 0.9 * mean(&off.delta), "{:?} vs {:?}", parameter.delta, off.delta);
@@ -242,14 +243,14 @@ fn the_sample_diagnostics_agree_with_ground_truth() {
     // Kinematic robots without GPS error sample exactly on the true polygon.
     let mut s = common::scenario("paper-analytic");
     s.duration = 150.0;
-    let ring = runner::run(&s, &RunOptions::default()).unwrap().summary;
+    let ring = run_summary(&s);
     assert!(ring.sample_offset_m.max.unwrap() < 1e-9, "{:?}", ring.sample_offset_m);
     // The ring's arc-length labels err by a little (measured: 2.8 m RMS, chords of
     // 10 m between samples on a loop of about 500 m); the true ones by nothing.
     let label = ring.label_error_m.mean.unwrap();
     assert!(label > 0.5 && label < 5.0, "ring labels err by {label} m");
     s.sampling.labels = LabelSource::Truth;
-    let truth = runner::run(&s, &RunOptions::default()).unwrap().summary;
+    let truth = run_summary(&s);
     assert!(truth.label_error_m.max.unwrap() < 1e-9, "{:?}", truth.label_error_m);
 }
 
@@ -269,8 +270,8 @@ fn with_every_source_switched_off_physics_boats_match_kinematic_robots() {
     let mut kinematic = every_source_off(common::scenario("paper-analytic-boats"));
     kinematic.fleet.mode = Mode::Kinematic;
     kinematic.sampling.mode = SamplingMode::Clock;
-    let p = runner::run(&physics, &RunOptions::default()).unwrap().summary;
-    let k = runner::run(&kinematic, &RunOptions::default()).unwrap().summary;
+    let p = run_summary(&physics);
+    let k = run_summary(&kinematic);
     // Measured: 3.02 % against the kinematic robots' 2.93 % (the shipped boats: 8.04 %).
     // What is left is the method's on this boundary: its 200-s window against its motion.
     assert!(mean(&p.delta) < 1.1 * mean(&k.delta), "physics {:?}, kinematic {:?}", p.delta, k.delta);
