@@ -209,14 +209,61 @@ fn a_lost_boat_ends_the_run_unless_it_is_to_drop_out() {
 #[test]
 fn advected_dye_run_to_900_s_holds() {
     // Issue 12's goal for the folding patch: δ mean ≤ 8 %, max ≤ 15 % over 900 s.
-    // Measured on the shipped seed: 5.85 / 14.27 % (polygon baseline 11.98 %); seeds
-    // 0–3 stay within 12.7 % (README, "advected-dye's window, and long runs").
+    // Measured on the shipped seed: 5.81 / 12.20 % (polygon baseline 12.00 %); seeds
+    // 0–3 stay within 13.1 % (README, "What the fold does to the boats").
     let mut s = common::scenario("advected-dye");
     s.duration = 900.0;
     let out = runner::run(&s, &RunOptions::default()).unwrap().summary;
     let (mean, max) = (out.delta.mean.unwrap(), out.delta.max.unwrap());
     assert!(mean <= 0.08 && max <= 0.15, "δ {mean:.4} / {max:.4}");
     assert!(mean < 0.5 * out.baseline_delta.mean.unwrap(), "{:?}", out.baseline_delta);
+}
+
+#[test]
+fn homing_holds_the_folding_patch_where_circling_loses_it() {
+    // advected-dye's seeds 10–19 run to 900 s, with the tracker homing on its last
+    // crossing point and without (circling a full turn before the search spiral).
+    // Measured: homing, all ten within the 8 / 15 % goal and none loses its spacing
+    // (δ means 5.38–5.96 %); circling, five within it and four lose their spacing
+    // (README, "What the fold does to the boats"; 54 against 35 of seeds 0–59).
+    use rayon::prelude::*;
+    struct Run {
+        homing: bool,
+        seed: u64,
+        delta: (f64, f64),
+        lost_spacing: bool,
+    }
+    let runs: Vec<Run> = [true, false]
+        .into_par_iter()
+        .flat_map(|homing| (10..20u64).into_par_iter().map(move |seed| (homing, seed)))
+        .map(|(homing, seed)| {
+            let mut s = common::scenario("advected-dye");
+            (s.seed, s.duration, s.boat.homing) = (seed, 900.0, Some(homing));
+            let out = runner::run(&s, &RunOptions::default()).unwrap();
+            let lost_spacing = out.warnings.iter().any(|w| w.contains("lost their even spacing"));
+            Run {
+                homing,
+                seed,
+                delta: (out.summary.delta.mean.unwrap(), out.summary.delta.max.unwrap()),
+                lost_spacing,
+            }
+        })
+        .collect();
+    let count =
+        |homing: bool, f: fn(&Run) -> bool| runs.iter().filter(|r| r.homing == homing && f(r)).count();
+    let within = |r: &Run| r.delta.0 <= 0.08 && r.delta.1 <= 0.15;
+    let lost = |r: &Run| r.lost_spacing;
+    let table: Vec<String> = runs
+        .iter()
+        .map(|r| {
+            format!(
+                "homing {} seed {}: δ {:.4} / {:.4}, lost {}",
+                r.homing, r.seed, r.delta.0, r.delta.1, r.lost_spacing
+            )
+        })
+        .collect();
+    assert_eq!((count(true, within), count(true, lost)), (10, 0), "{table:#?}");
+    assert_eq!((count(false, within), count(false, lost)), (5, 4), "{table:#?}");
 }
 
 /// Runs `s` step by step; returns the summary's δ (mean, max), the warnings, the
@@ -255,7 +302,9 @@ fn run_counting_close_passes(s: &Scenario) -> ((f64, f64), Vec<String>, usize, f
 
 #[test]
 fn boats_meeting_head_on_give_way_instead_of_jamming() {
-    // advected-dye's seed 5 run to 900 s. From about 615 s the patch folds into a
+    // advected-dye's seed 5 run to 900 s, the tracker circling rather than homing
+    // (with homing no boat of seeds 0–59 ever gives way, and seed 5 scores 5.79 /
+    // 15.3 %). From about 615 s the patch folds into a
     // filament, and two boats meet nose to nose on its banks. Without avoidance they
     // push against each other, the current pressing them together, from about 650 s
     // to the end: the spacing is never regained and δ reaches 346 %. Giving way, they
@@ -264,7 +313,7 @@ fn boats_meeting_head_on_give_way_instead_of_jamming() {
     // moved the labels on the folded patch). Measured without: 34.5 / 346 %, 250 s
     // within 1.2 hull lengths.
     let mut s = common::scenario("advected-dye");
-    (s.seed, s.duration) = (5, 900.0);
+    (s.seed, s.duration, s.boat.homing) = (5, 900.0, Some(false));
     let ((mean, max), warnings, gave_way, close) = run_counting_close_passes(&s);
     assert_eq!(close, 0.0, "no two boats within 1.2 hull lengths");
     assert!(gave_way >= 2, "{gave_way} give-way events");
@@ -280,13 +329,13 @@ fn boats_meeting_head_on_give_way_instead_of_jamming() {
 
 #[test]
 fn a_fleet_that_loses_its_spacing_for_long_says_so() {
-    // advected-dye's seed 5 run to 900 s without collision avoidance: two boats meet
-    // head-on on the folded patch and jam (`boats_meeting_head_on_give_way_instead_of_jamming`),
-    // and δ reaches 346 %.
+    // advected-dye's seed 5 run to 900 s without collision avoidance, and circling
+    // rather than homing: two boats meet head-on on the folded patch and jam
+    // (`boats_meeting_head_on_give_way_instead_of_jamming`), and δ reaches 346 %.
     // Measured: the spacing lost from 627 s to the end. The shipped run, and seed 4
     // to 900 s, keep it.
     let mut long = common::scenario("advected-dye");
-    (long.seed, long.duration) = (5, 900.0);
+    (long.seed, long.duration, long.boat.homing) = (5, 900.0, Some(false));
     long.boat.avoid_distance = Some(0.0);
     let out = runner::run(&long, &RunOptions::default()).unwrap();
     let lost: Vec<&String> = out.warnings.iter().filter(|w| w.contains("lost their even spacing")).collect();

@@ -57,6 +57,9 @@ pub struct BoatParams {
     /// Give way to a boat ahead that would pass closer than this, centre to centre,
     /// m; 0: never (`control::avoidance`).
     pub avoid_distance: f64,
+    /// Home on the last crossing point after half a turn outside
+    /// (`control::tracker`); false: circle until the search spiral, as before it.
+    pub homing: bool,
 }
 
 /// The margin the field boats keep, in hull lengths, centre to centre (a fifth of a
@@ -98,6 +101,7 @@ impl BoatParams {
             speed_gain: 60.0,
             yaw_gain: 25.0,
             avoid_distance: AVOID_HULL_LENGTHS * length,
+            homing: true,
         }
     }
 
@@ -133,6 +137,7 @@ impl BoatParams {
             // turning away from each other loses the patch (the recorded dye at half
             // its size lost a boat at 35 s with 1.2 hull lengths).
             avoid_distance: 0.0,
+            homing: true,
         }
     }
 
@@ -200,6 +205,7 @@ impl BoatParams {
             speed_gain: 170.0,
             yaw_gain: 130.0,
             avoid_distance: AVOID_HULL_LENGTHS * length,
+            homing: true,
         }
     }
 
@@ -240,7 +246,8 @@ impl BoatParams {
             max_turn,
             speed_gain,
             yaw_gain,
-            avoid_distance
+            avoid_distance,
+            homing
         );
         p.validate()?;
         Ok(p)

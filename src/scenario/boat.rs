@@ -42,4 +42,6 @@ pub struct BoatConfig {
     /// Give way to a boat ahead that would pass closer than this, centre to
     /// centre, m; 0 turns it off.
     pub avoid_distance: Option<f64>,
+    /// Home on the last crossing point after half a turn outside (default true).
+    pub homing: Option<bool>,
 }

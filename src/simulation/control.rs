@@ -67,7 +67,7 @@ impl ControlStage {
                 events.push(Event::info(t, format!("robot {i} gives way to robot {}", g.to)));
             }
             self.giving_way[i] = give_way;
-            fleet.command(i, r.inside, r.heading, self.speeds[i], give_way.is_some(), sensing.motion(i));
+            fleet.command(i, r, self.speeds[i], give_way.is_some(), sensing.motion(i));
         }
     }
 

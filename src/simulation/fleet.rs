@@ -4,6 +4,7 @@
 use crate::boats::hull::BoatParams;
 use crate::boats::kinematic::KinematicRobot;
 use crate::boats::physics::BoatWorld;
+use crate::boats::sensing::Reading;
 use crate::boats::{BoatState, Thrust};
 use crate::control::mixer::mix;
 use crate::control::motion::MotionEstimate;
@@ -20,7 +21,10 @@ pub enum Fleet {
 
 impl Fleet {
     pub fn physics(params: BoatParams, poses: &[(DVec2, f64)], dt: f64) -> InputResult<Self> {
-        let tracker = BangBangTracker::new(params.turn_rate, params.max_turn);
+        let tracker = BangBangTracker {
+            homing: params.homing,
+            ..BangBangTracker::new(params.turn_rate, params.max_turn)
+        };
         Ok(Fleet::Physics {
             world: BoatWorld::new(params, poses, dt)?,
             tracker,
@@ -79,22 +83,21 @@ impl Fleet {
         matches!(self, Fleet::Kinematic { .. })
     }
 
-    /// Physics: steer boat i by the bang-bang tracker at commanded speed `speed`,
+    /// Physics: steer boat i from its `reading` by the bang-bang tracker at commanded speed `speed`,
     /// or, when it must `turn_away` (giving way), to starboard at the tracking rate
     /// and the same speed (slowing down would turn it tighter, clear less, and leave
     /// it to the current); closing the loops on the boat's own `motion` estimate.
     pub fn command(
         &mut self,
         i: usize,
-        inside: bool,
-        heading: f64,
+        reading: &Reading,
         speed: f64,
         turn_away: bool,
         motion: &MotionEstimate,
     ) {
         if let Fleet::Physics { world, tracker, states } = self {
             // The tracker is asked either way, so that it keeps count of its crossings.
-            let yaw = tracker.yaw_rate(&mut states[i], inside, heading);
+            let yaw = tracker.yaw_rate(&mut states[i], reading.inside, reading.heading, reading.fix);
             let yaw = if turn_away { -tracker.turn_rate } else { yaw };
             let thrust = mix(world.params(), motion, speed, yaw);
             world.set_command(i, thrust);
