@@ -33,9 +33,9 @@ use crate::geometry::{DVec2, wrap_angle};
 pub const LOST_AFTER_TURN: f64 = TAU;
 
 /// Heading turned outside after a crossing from which the boat homes on the
-/// crossing point. Before it the commanded turn is the same either way (the point
-/// lies far to the left); half a turn keeps clear of the compass noise at the
-/// crossing.
+/// crossing point. On a circle the command is the plain left turn until about
+/// 1.78π at the Heron's rate (the point lies further left than the rate allows),
+/// so the start matters little: π and 1.25π gave the same runs.
 pub const HOME_AFTER_TURN: f64 = PI;
 
 /// Yaw rate per radian of bearing error while homing, 1/s.
