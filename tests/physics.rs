@@ -232,6 +232,9 @@ fn homing_holds_the_folding_patch_where_circling_loses_it() {
         seed: u64,
         delta: (f64, f64),
         lost_spacing: bool,
+        /// Timeline events: heading back to a crossing point, losing the boundary.
+        heads_back: usize,
+        searches: usize,
     }
     let runs: Vec<Run> = [true, false]
         .into_par_iter()
@@ -241,11 +244,14 @@ fn homing_holds_the_folding_patch_where_circling_loses_it() {
             (s.seed, s.duration, s.boat.homing) = (seed, 900.0, Some(homing));
             let out = runner::run(&s, &RunOptions::default()).unwrap();
             let lost_spacing = out.warnings.iter().any(|w| w.contains("lost their even spacing"));
+            let events = |text: &str| out.events.iter().filter(|e| e.text.contains(text)).count();
             Run {
                 homing,
                 seed,
                 delta: (out.summary.delta.mean.unwrap(), out.summary.delta.max.unwrap()),
                 lost_spacing,
+                heads_back: events("heads back to where it last crossed"),
+                searches: events("lost the boundary and searches"),
             }
         })
         .collect();
@@ -257,13 +263,22 @@ fn homing_holds_the_folding_patch_where_circling_loses_it() {
         .iter()
         .map(|r| {
             format!(
-                "homing {} seed {}: δ {:.4} / {:.4}, lost {}",
-                r.homing, r.seed, r.delta.0, r.delta.1, r.lost_spacing
+                "homing {} seed {}: δ {:.4} / {:.4}, lost {}, heads back {}, searches {}",
+                r.homing, r.seed, r.delta.0, r.delta.1, r.lost_spacing, r.heads_back, r.searches
             )
         })
         .collect();
     assert_eq!((count(true, within), count(true, lost)), (10, 0), "{table:#?}");
     assert_eq!((count(false, within), count(false, lost)), (5, 4), "{table:#?}");
+    // The timeline says why: homing boats head back 1–4 times a run and never lose
+    // the boundary; circling ones lose it 14 times, 12 of them in the four runs that
+    // lose their spacing.
+    let total =
+        |homing: bool, f: fn(&Run) -> usize| runs.iter().filter(|r| r.homing == homing).map(f).sum::<usize>();
+    let (heads_back, searches) = (|r: &Run| r.heads_back, |r: &Run| r.searches);
+    assert!(runs.iter().filter(|r| r.homing).all(|r| r.heads_back >= 1), "{table:#?}");
+    assert_eq!((total(true, heads_back), total(true, searches)), (19, 0), "{table:#?}");
+    assert_eq!((total(false, heads_back), total(false, searches)), (0, 14), "{table:#?}");
 }
 
 /// Runs `s` step by step; returns the summary's δ (mean, max), the warnings, the

@@ -57,6 +57,18 @@ pub struct BangBangTracker {
     pub homing: bool,
 }
 
+/// What the tracker last commanded, for the timeline.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum TrackerMode {
+    /// On the search spiral: before the first crossing, or once the boundary was lost.
+    #[default]
+    Searching,
+    /// Zig-zagging on the edge: the bang-bang turn, or straight after `max_turn`.
+    Tracking,
+    /// Steering for the last crossing point (a command other than the plain left turn).
+    Homing,
+}
+
 /// Per-boat memory of the tracker.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct TrackerState {
@@ -70,11 +82,17 @@ pub struct TrackerState {
     fix_at_crossing: Option<DVec2>,
     /// Homing on `fix_at_crossing` reached the point, or passed it, without dye.
     homing_given_up: bool,
+    mode: TrackerMode,
 }
 
 impl TrackerState {
     pub fn found_boundary(&self) -> bool {
         self.heading_at_crossing.is_some()
+    }
+
+    /// What the last command was.
+    pub fn mode(&self) -> TrackerMode {
+        self.mode
     }
 
     /// Spiral turns made so far, if searching: from the start before the first
@@ -114,12 +132,15 @@ impl BangBangTracker {
             && !inside
             && let Some(yaw) = self.home(state, heading, fix)
         {
+            state.mode = if yaw < self.turn_rate { TrackerMode::Homing } else { TrackerMode::Tracking };
             return yaw;
         }
         if let Some(turns) = state.search_turns(inside) {
+            state.mode = TrackerMode::Searching;
             // Radius r₀ (1 + turns) at constant speed: the rate falls as 1 / (1 + turns).
             return sign * self.turn_rate / (1.0 + turns);
         }
+        state.mode = TrackerMode::Tracking;
         match state.heading_at_crossing {
             Some(h0) if inside && -wrap_angle(heading - h0) >= self.max_turn => 0.0,
             _ => sign * self.turn_rate,
@@ -241,6 +262,37 @@ mod tests {
         assert!(back > 10.0 && back < 15.0, "{back}");
         // Until half a turn is made the command is the plain left turn.
         assert!(track.iter().take_while(|(t, ..)| *t < 6.0).all(|&(.., yaw)| yaw == 0.5));
+        // The steering that differs from it is what the timeline reports as homing.
+        let homing: Vec<&(f64, DVec2, f64)> = track.iter().filter(|(.., yaw)| *yaw < 0.5).collect();
+        assert!(!homing.is_empty() && homing[0].0 > 2.0 * PI, "{:?}", homing.first());
+    }
+
+    #[test]
+    fn the_mode_follows_the_command() {
+        let t = BangBangTracker::new(0.5, 1.0);
+        let mut s = TrackerState::default();
+        let fix = Some(DVec2::ZERO);
+        t.yaw_rate(&mut s, false, 0.0, fix);
+        assert_eq!(s.mode(), TrackerMode::Searching);
+        t.yaw_rate(&mut s, true, 0.0, fix);
+        assert_eq!(s.mode(), TrackerMode::Tracking);
+        // Out at the origin heading east, then 1.8π turned left on a 2-m circle:
+        // the crossing point is 0.3 rad to the left, inside the turn rate.
+        t.yaw_rate(&mut s, false, 0.0, fix);
+        let mut heading = 0.0;
+        while heading < 1.8 * PI {
+            heading += 0.01;
+            let here = DVec2::new(2.0 * heading.sin(), 2.0 - 2.0 * heading.cos());
+            t.yaw_rate(&mut s, false, wrap_angle(heading), Some(here));
+        }
+        assert_eq!(s.mode(), TrackerMode::Homing);
+        // Without a fix it circles on, and then searches.
+        let mut circling = s;
+        while heading < 2.2 * PI {
+            heading += 0.01;
+            t.yaw_rate(&mut circling, false, wrap_angle(heading), None);
+        }
+        assert_eq!(circling.mode(), TrackerMode::Searching);
     }
 
     #[test]

@@ -8,6 +8,7 @@ use super::sensing::SensingStage;
 use crate::comms::RingNetwork;
 use crate::control::avoidance::{Avoidance, Contact, GiveWay};
 use crate::control::spacing::SpacingLaw;
+use crate::control::tracker::TrackerMode;
 use crate::sampling::CooperativeSampler;
 
 pub struct ControlStage {
@@ -16,11 +17,19 @@ pub struct ControlStage {
     speeds: Vec<f64>,
     /// Per boat, whom it was giving way to at the last step, and since when.
     giving_way: Vec<Option<GiveWay<usize>>>,
+    /// Per boat, whether it lost the boundary after finding it and has not found it again.
+    lost: Vec<bool>,
 }
 
 impl ControlStage {
     pub fn new(law: SpacingLaw, avoidance: Avoidance, robots: usize) -> Self {
-        Self { speeds: vec![law.cruise; robots], law, avoidance, giving_way: vec![None; robots] }
+        Self {
+            speeds: vec![law.cruise; robots],
+            law,
+            avoidance,
+            giving_way: vec![None; robots],
+            lost: vec![false; robots],
+        }
     }
 
     /// After a sample period: u_i = Y + K (ℓ_{i+1} − ℓ_i) for every ring member,
@@ -44,7 +53,8 @@ impl ControlStage {
 
     /// Steer every active boat from its latest reading, giving way by the others'
     /// broadcast fixes and velocities (a boat without a fix of its own cannot tell
-    /// where they are). A boat that starts to give way is an event at `t`.
+    /// where they are). A boat that starts to give way, to home, or to search again
+    /// after losing the boundary, or finds it again, is an event at `t`.
     pub fn command(
         &mut self,
         t: f64,
@@ -67,8 +77,36 @@ impl ControlStage {
                 events.push(Event::info(t, format!("robot {i} gives way to robot {}", g.to)));
             }
             self.giving_way[i] = give_way;
+            let before = fleet.tracker_mode(i);
             fleet.command(i, r, self.speeds[i], give_way.is_some(), sensing.motion(i));
+            if let (Some(before), Some(after)) = (before, fleet.tracker_mode(i)) {
+                self.note_mode_change(t, i, before, after, events);
+            }
         }
+    }
+
+    fn note_mode_change(
+        &mut self,
+        t: f64,
+        i: usize,
+        before: TrackerMode,
+        after: TrackerMode,
+        events: &mut Vec<Event>,
+    ) {
+        use TrackerMode::*;
+        let text = match (before, after) {
+            (Tracking, Homing) => "heads back to where it last crossed the boundary",
+            (Tracking | Homing, Searching) => {
+                self.lost[i] = true;
+                "lost the boundary and searches for it"
+            }
+            (Searching, Tracking) if self.lost[i] => {
+                self.lost[i] = false;
+                "found the boundary again"
+            }
+            _ => return,
+        };
+        events.push(Event::info(t, format!("robot {i} {text}")));
     }
 
     /// Commanded speeds, m/s.

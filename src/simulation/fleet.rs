@@ -8,7 +8,7 @@ use crate::boats::sensing::Reading;
 use crate::boats::{BoatState, Thrust};
 use crate::control::mixer::mix;
 use crate::control::motion::MotionEstimate;
-use crate::control::tracker::{BangBangTracker, TrackerState};
+use crate::control::tracker::{BangBangTracker, TrackerMode, TrackerState};
 use crate::error::InputResult;
 use crate::geometry::DVec2;
 
@@ -81,6 +81,14 @@ impl Fleet {
 
     pub fn is_kinematic(&self) -> bool {
         matches!(self, Fleet::Kinematic { .. })
+    }
+
+    /// Physics: what boat i's tracker last commanded (None for kinematic robots).
+    pub fn tracker_mode(&self, i: usize) -> Option<TrackerMode> {
+        match self {
+            Fleet::Physics { states, .. } => Some(states[i].mode()),
+            Fleet::Kinematic { .. } => None,
+        }
     }
 
     /// Physics: steer boat i from its `reading` by the bang-bang tracker at commanded speed `speed`,
