@@ -60,8 +60,10 @@ pub struct BangBangTracker {
 /// What the tracker last commanded, for the timeline.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum TrackerMode {
-    /// On the search spiral: before the first crossing, or once the boundary was lost.
+    /// On the search spiral before the first crossing.
     #[default]
+    Acquiring,
+    /// On the search spiral after losing the boundary.
     Searching,
     /// Zig-zagging on the edge: the bang-bang turn, or straight after `max_turn`.
     Tracking,
@@ -80,8 +82,6 @@ pub struct TrackerState {
     turned: f64,
     /// The GPS fix at the last crossing, if there was one.
     fix_at_crossing: Option<DVec2>,
-    /// Homing on `fix_at_crossing` reached the point, or passed it, without dye.
-    homing_given_up: bool,
     mode: TrackerMode,
 }
 
@@ -124,7 +124,6 @@ impl BangBangTracker {
             state.heading_at_crossing = Some(heading);
             state.turned = 0.0;
             state.fix_at_crossing = fix;
-            state.homing_given_up = false;
         }
         state.last_inside = Some(inside);
         let sign = if inside { -1.0 } else { 1.0 };
@@ -136,7 +135,7 @@ impl BangBangTracker {
             return yaw;
         }
         if let Some(turns) = state.search_turns(inside) {
-            state.mode = TrackerMode::Searching;
+            state.mode = if state.found_boundary() { TrackerMode::Searching } else { TrackerMode::Acquiring };
             // Radius r₀ (1 + turns) at constant speed: the rate falls as 1 / (1 + turns).
             return sign * self.turn_rate / (1.0 + turns);
         }
@@ -149,16 +148,16 @@ impl BangBangTracker {
 
     /// Outside, between half a turn and a full turn since crossing out: steer for
     /// the crossing point, never faster than the tracking rate. Once it is reached
-    /// or passed the boundary counts as lost, and the spiral starts there.
+    /// or passed the boundary counts as lost (a full turn made), and the spiral
+    /// starts there.
     fn home(&self, state: &mut TrackerState, heading: f64, fix: Option<DVec2>) -> Option<f64> {
         let (home, here) = (state.fix_at_crossing?, fix?);
-        if state.homing_given_up || state.turned <= HOME_AFTER_TURN || state.turned > LOST_AFTER_TURN {
+        if state.turned <= HOME_AFTER_TURN || state.turned >= LOST_AFTER_TURN {
             return None;
         }
         let to_home = home - here;
         let bearing_error = wrap_angle(to_home.y.atan2(to_home.x) - heading);
         if to_home.length() < HOME_PASSED && bearing_error.abs() > FRAC_PI_2 {
-            state.homing_given_up = true;
             state.turned = state.turned.max(LOST_AFTER_TURN);
             return None;
         }
@@ -273,7 +272,7 @@ mod tests {
         let mut s = TrackerState::default();
         let fix = Some(DVec2::ZERO);
         t.yaw_rate(&mut s, false, 0.0, fix);
-        assert_eq!(s.mode(), TrackerMode::Searching);
+        assert_eq!(s.mode(), TrackerMode::Acquiring);
         t.yaw_rate(&mut s, true, 0.0, fix);
         assert_eq!(s.mode(), TrackerMode::Tracking);
         // Out at the origin heading east, then 1.8π turned left on a 2-m circle:

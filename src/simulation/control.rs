@@ -17,19 +17,11 @@ pub struct ControlStage {
     speeds: Vec<f64>,
     /// Per boat, whom it was giving way to at the last step, and since when.
     giving_way: Vec<Option<GiveWay<usize>>>,
-    /// Per boat, whether it lost the boundary after finding it and has not found it again.
-    lost: Vec<bool>,
 }
 
 impl ControlStage {
     pub fn new(law: SpacingLaw, avoidance: Avoidance, robots: usize) -> Self {
-        Self {
-            speeds: vec![law.cruise; robots],
-            law,
-            avoidance,
-            giving_way: vec![None; robots],
-            lost: vec![false; robots],
-        }
+        Self { speeds: vec![law.cruise; robots], law, avoidance, giving_way: vec![None; robots] }
     }
 
     /// After a sample period: u_i = Y + K (ℓ_{i+1} − ℓ_i) for every ring member,
@@ -79,38 +71,26 @@ impl ControlStage {
             self.giving_way[i] = give_way;
             let before = fleet.tracker_mode(i);
             fleet.command(i, r, self.speeds[i], give_way.is_some(), sensing.motion(i));
-            if let (Some(before), Some(after)) = (before, fleet.tracker_mode(i)) {
-                self.note_mode_change(t, i, before, after, events);
+            if let Some(text) = before.zip(fleet.tracker_mode(i)).and_then(mode_change) {
+                events.push(Event::info(t, format!("robot {i} {text}")));
             }
         }
-    }
-
-    fn note_mode_change(
-        &mut self,
-        t: f64,
-        i: usize,
-        before: TrackerMode,
-        after: TrackerMode,
-        events: &mut Vec<Event>,
-    ) {
-        use TrackerMode::*;
-        let text = match (before, after) {
-            (Tracking, Homing) => "heads back to where it last crossed the boundary",
-            (Tracking | Homing, Searching) => {
-                self.lost[i] = true;
-                "lost the boundary and searches for it"
-            }
-            (Searching, Tracking) if self.lost[i] => {
-                self.lost[i] = false;
-                "found the boundary again"
-            }
-            _ => return,
-        };
-        events.push(Event::info(t, format!("robot {i} {text}")));
     }
 
     /// Commanded speeds, m/s.
     pub fn speeds(&self) -> &[f64] {
         &self.speeds
+    }
+}
+
+/// What the timeline says of a boat whose tracker went from one mode to the other
+/// (its first acquisition is the sensing stage's event).
+fn mode_change((before, after): (TrackerMode, TrackerMode)) -> Option<&'static str> {
+    use TrackerMode::*;
+    match (before, after) {
+        (Tracking, Homing) => Some("heads back to where it last crossed the boundary"),
+        (Tracking | Homing, Searching) => Some("lost the boundary and searches for it"),
+        (Searching, Tracking) => Some("found the boundary again"),
+        _ => None,
     }
 }
