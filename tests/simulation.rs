@@ -130,6 +130,30 @@ fn paper_analytic_boats_summary_is_unchanged() {
     );
 }
 
+/// The advected patch, as shipped (the measured current's forecast). Printed at
+/// 2a04e54, before the cells' Runge–Kutta step by turned phases and the current's
+/// pair as one matrix product (issue 14): both reorder sums and products, so the
+/// run may move by rounding only, and did (1e-15 of the tracking error).
+#[test]
+fn advected_dye_summary_is_unchanged() {
+    let out = runner::run(&common::scenario("advected-dye"), &RunOptions::default()).unwrap();
+    assert_eq!(out.summary.duration_s, 480.0);
+    assert_pinned(
+        &out.summary,
+        &Pinned {
+            enclosed_at_s: 49.775000000000006,
+            samples: 1388,
+            ring_messages: 9670,
+            ring_bytes: 23231953,
+            delta: [0.039661640544365155, 0.06162521936132958, 0.04125305238905111],
+            forecast_delta: [0.05318917376877964, 0.08548988640458449, 0.03795198718575727],
+            baseline_delta: [0.10047411125099052, 0.14385901449926125, 0.11046994951219563],
+            tracking_error_m: [0.12766084148323506, 1.17420882940709, 0.2388885827082988],
+            distribution_error: [1.4909111596839675, 10.679826291000134, 2.6590566770572224],
+        },
+    );
+}
+
 /// Counts what it is shown, and checks the views agree with each other as it goes.
 #[derive(Default)]
 struct Tally {

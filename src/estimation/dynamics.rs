@@ -160,6 +160,9 @@ pub struct CoefficientDynamics {
     /// ω per horizon of the last search; `Some(None)` is the trend alone.
     omega: Option<Option<f64>>,
     since_search: usize,
+    /// The least squares' sums over the history for that ω, kept up as it slides
+    /// and made anew at every search.
+    sums: Option<MotionSums>,
     pending: VecDeque<Pending>,
     /// Persistence first.
     candidates: Vec<Candidate>,
@@ -193,6 +196,7 @@ impl CoefficientDynamics {
             history: VecDeque::new(),
             omega: None,
             since_search: 0,
+            sums: None,
             pending: VecDeque::new(),
             tracks: vec![Track::default(); candidates.len()],
             short_ticks: (horizon_ticks / SHORT_SHARE).max(1),
@@ -228,7 +232,10 @@ impl CoefficientDynamics {
         let oldest = tick.saturating_sub(self.history_horizons * self.horizon_ticks);
         self.history.push_back((tick, now.clone()));
         while self.history.front().is_some_and(|h| h.0 < oldest) {
-            self.history.pop_front();
+            let (at, b) = self.history.pop_front().expect("checked non-empty");
+            if let Some(sums) = self.sums.as_mut().filter(|sums| at <= sums.newest) {
+                sums.remove(at, &b, self.horizon_ticks);
+            }
         }
         let near = self.short_ticks as f64 / self.horizon_ticks as f64;
         let mut forecasts = Vec::with_capacity(self.candidates.len());
@@ -272,6 +279,7 @@ impl CoefficientDynamics {
     pub fn restart(&mut self) {
         self.history.clear();
         self.omega = None;
+        self.sums = None;
     }
 
     /// Candidate `i`'s running score, charged [`SWITCH_MARGIN`] unless persistence;
@@ -327,23 +335,25 @@ impl CoefficientDynamics {
             let sparse = MotionSamples::new(&self.history, tick, self.horizon_ticks, stride);
             self.omega = Some(sparse.best_omega((tick - first) as f64 / self.horizon_ticks as f64));
             self.since_search = 0;
+            // Made anew, so that the sliding sums' rounding lasts a search at most.
+            self.sums = None;
         }
         self.since_search += 1;
-        let u: Vec<f64> = self.history.iter().rev().map(|h| lag(h.0, tick, self.horizon_ticks)).collect();
-        let design = MotionDesign::new(&u, self.omega?)?;
-        // Every tick fits the whole history, so its points are read where they lie,
-        // newest first as the search's are (no copy into series, and no residuals,
-        // which only the search needs).
-        let terms = self.history[0].1.len();
-        let history = self.history.iter().rev().map(|(_, b)| b.as_slice());
-        let rhs = match design.k {
-            4 => right_hand_sides::<4>(&design.rows, terms, history),
-            _ => right_hand_sides::<2>(&design.rows, terms, history),
+        let omega = self.omega?;
+        let sums = match &mut self.sums {
+            Some(sums) => {
+                sums.extend(&self.history, self.horizon_ticks);
+                sums.move_to(tick, self.horizon_ticks);
+                sums
+            }
+            None => self.sums.insert(MotionSums::new(&self.history, tick, self.horizon_ticks, omega)),
         };
-        let (mut forecast, mut near_values) = (Vec::with_capacity(rhs.len()), Vec::with_capacity(rhs.len()));
+        let design = MotionDesign::from_gram(omega, &sums.gram)?;
+        let (mut forecast, mut near_values) =
+            (Vec::with_capacity(sums.rhs.len()), Vec::with_capacity(sums.rhs.len()));
         let nearer = design.row_vector(near);
         let mut c = DVector::<f64>::zeros(design.k);
-        for series in &rhs {
+        for series in &sums.rhs {
             c.copy_from_slice(&series[..design.k]);
             design.normal.solve_mut(&mut c);
             forecast.push(c.dot(&design.ahead));
@@ -353,24 +363,86 @@ impl CoefficientDynamics {
     }
 }
 
-/// Σᵢ rowᵢ yᵢ of every series (term, coordinate) of the history's coefficients,
-/// over the first `K` terms of the rows (a fixed count, so the sums vectorise).
-fn right_hand_sides<'a, const K: usize>(
-    rows: &[[f64; 4]],
-    terms: usize,
-    history: impl Iterator<Item = &'a [[f64; 2]]>,
-) -> Vec<[f64; 4]> {
-    let mut rhs = vec![[0.0; 4]; 2 * terms];
-    for (row, b) in rows.iter().zip(history) {
-        for (pair, coefficient) in rhs.chunks_exact_mut(2).zip(b) {
+/// Σᵢ rowᵢ rowᵢᵀ and Σᵢ rowᵢ yᵢ of every series (term, coordinate) over the
+/// history, rows [1, u, cos ωu, sin ωu] at u = (tickᵢ − `tick`) / horizon. A tick
+/// later every u falls by 1 / horizon, and a row at u − d is a fixed linear map of
+/// the row at u (a shear of the trend, a rotation of the oscillation), so the
+/// sums move with the same map; the fits that join or leave are added or taken
+/// out. That is a handful of operations per series a tick, where summing the
+/// whole history again was a tenth of a `paper-analytic` run.
+struct MotionSums {
+    omega: Option<f64>,
+    /// The tick the u are measured from, and the newest fit in the sums.
+    tick: usize,
+    newest: usize,
+    gram: [[f64; 4]; 4],
+    rhs: Vec<[f64; 4]>,
+}
+
+impl MotionSums {
+    fn new(
+        history: &VecDeque<(usize, Coefficients)>,
+        tick: usize,
+        horizon: usize,
+        omega: Option<f64>,
+    ) -> Self {
+        let terms = history.front().map_or(0, |h| h.1.len());
+        let mut sums = Self { omega, tick, newest: 0, gram: [[0.0; 4]; 4], rhs: vec![[0.0; 4]; 2 * terms] };
+        // Newest first, as the search reads them.
+        for (at, b) in history.iter().rev() {
+            sums.add(*at, b, horizon, 1.0);
+        }
+        sums.newest = history.back().map_or(0, |h| h.0);
+        sums
+    }
+
+    /// Add (`sign` 1) or take out (−1) the fit made at tick `at`.
+    fn add(&mut self, at: usize, b: &[[f64; 2]], horizon: usize, sign: f64) {
+        let row = MotionDesign::row(self.omega, lag(at, self.tick, horizon));
+        for (g, ra) in self.gram.iter_mut().zip(row) {
+            for (gab, rb) in g.iter_mut().zip(row) {
+                *gab += sign * ra * rb;
+            }
+        }
+        for (pair, coefficient) in self.rhs.chunks_exact_mut(2).zip(b) {
             for (r, y) in pair.iter_mut().zip(coefficient) {
-                for a in 0..K {
-                    r[a] += row[a] * y;
+                for (ra, rowa) in r.iter_mut().zip(row) {
+                    *ra += sign * rowa * y;
                 }
             }
         }
     }
-    rhs
+
+    fn remove(&mut self, at: usize, b: &[[f64; 2]], horizon: usize) {
+        self.add(at, b, horizon, -1.0);
+    }
+
+    /// Add the fits newer than the newest in the sums.
+    fn extend(&mut self, history: &VecDeque<(usize, Coefficients)>, horizon: usize) {
+        let fresh = history.iter().rev().take_while(|h| h.0 > self.newest).count();
+        for (at, b) in history.range(history.len() - fresh..) {
+            self.add(*at, b, horizon, 1.0);
+        }
+        self.newest = history.back().map_or(self.newest, |h| h.0.max(self.newest));
+    }
+
+    /// Measure the u from `tick` on: row(u − d) = T row(u) with d the ticks moved
+    /// over the horizon, so the gram becomes T G Tᵀ and each right-hand side T r.
+    fn move_to(&mut self, tick: usize, horizon: usize) {
+        if tick == self.tick {
+            return;
+        }
+        let d = (tick as f64 - self.tick as f64) / horizon as f64;
+        let (sin, cos) = self.omega.map_or((0.0, 1.0), |w| (w * d).sin_cos());
+        let map = |r: [f64; 4]| [r[0], r[1] - d * r[0], cos * r[2] + sin * r[3], cos * r[3] - sin * r[2]];
+        let rows = self.gram.map(map);
+        let columns = [0, 1, 2, 3].map(|b| map([rows[0][b], rows[1][b], rows[2][b], rows[3][b]]));
+        self.gram = [0, 1, 2, 3].map(|a| [0, 1, 2, 3].map(|b| columns[b][a]));
+        for r in &mut self.rhs {
+            *r = map(*r);
+        }
+        self.tick = tick;
+    }
 }
 
 /// u of the fit made at tick `at`, seen from `tick`: (at − tick) / horizon ≤ 0.
@@ -383,29 +455,36 @@ fn pairs(v: &[f64]) -> Coefficients {
     v.chunks(2).map(|v| [v[0], v[1]]).collect()
 }
 
-/// The least squares on [1, u] or [1, u, cos ωu, sin ωu] over given times u: the
-/// rows, the factor of their normal matrix and the row one horizon ahead.
+/// The least squares on [1, u] or [1, u, cos ωu, sin ωu]: the factor of the
+/// normal matrix and the row one horizon ahead.
 struct MotionDesign {
     omega: Option<f64>,
     /// Terms per series: 2 or 4.
     k: usize,
-    rows: Vec<[f64; 4]>,
     normal: Cholesky<f64, nalgebra::Dyn>,
     ahead: DVector<f64>,
 }
 
 impl MotionDesign {
-    fn new(u: &[f64], omega: Option<f64>) -> Option<Self> {
-        let k = if omega.is_some() { 4 } else { 2 };
+    /// The design of the rows at times `u`, and those rows.
+    fn new(u: &[f64], omega: Option<f64>) -> Option<(Self, Vec<[f64; 4]>)> {
         let rows: Vec<[f64; 4]> = u.iter().map(|&u| Self::row(omega, u)).collect();
-        let mut g = DMatrix::<f64>::zeros(k, k);
+        let mut gram = [[0.0; 4]; 4];
         for r in &rows {
-            for a in 0..k {
-                for b in 0..k {
-                    g[(a, b)] += r[a] * r[b];
+            for (g, ra) in gram.iter_mut().zip(r) {
+                for (gab, rb) in g.iter_mut().zip(r) {
+                    *gab += ra * rb;
                 }
             }
         }
+        Some((Self::from_gram(omega, &gram)?, rows))
+    }
+
+    /// The design whose normal matrix is Σ row rowᵀ = `gram` (its leading block
+    /// for the trend alone).
+    fn from_gram(omega: Option<f64>, gram: &[[f64; 4]; 4]) -> Option<Self> {
+        let k = if omega.is_some() { 4 } else { 2 };
+        let mut g = DMatrix::<f64>::from_fn(k, k, |a, b| gram[a][b]);
         // The trend and a slow oscillation are nearly collinear; the ridge keeps the
         // factor finite without moving a well-posed fit.
         let ridge = 1e-9 * g.trace();
@@ -414,7 +493,7 @@ impl MotionDesign {
         }
         let normal = Cholesky::new(g)?;
         let ahead = DVector::from_column_slice(&Self::row(omega, 1.0)[..k]);
-        Some(Self { omega, k, rows, normal, ahead })
+        Some(Self { omega, k, normal, ahead })
     }
 
     fn row(omega: Option<f64>, u: f64) -> [f64; 4] {
@@ -488,7 +567,7 @@ impl MotionSamples {
     /// The pooled weighted residual sum of squares of every series fitted on
     /// [1, u] or [1, u, cos ωu, sin ωu], and the terms per series.
     fn residual(&self, omega: Option<f64>) -> Option<(f64, usize)> {
-        let design = MotionDesign::new(&self.u, omega)?;
+        let (design, rows) = MotionDesign::new(&self.u, omega)?;
         let k = design.k;
         let (mut r, mut c) = (DVector::<f64>::zeros(k), DVector::<f64>::zeros(k));
         let mut rss = 0.0;
@@ -500,7 +579,7 @@ impl MotionSamples {
             r[1] = trend[1];
             if k == 4 {
                 let (mut cos, mut sin) = (0.0, 0.0);
-                for (ri, yi) in design.rows.iter().zip(y) {
+                for (ri, yi) in rows.iter().zip(y) {
                     cos += ri[2] * yi;
                     sin += ri[3] * yi;
                 }
@@ -767,6 +846,33 @@ mod tests {
             }
         }
         assert!(omega.is_some(), "the oscillation is found");
+    }
+
+    /// The sums kept up as the history slides (fits joining, leaving, and ticks
+    /// without a fit) against the same sums made anew from the history.
+    #[test]
+    fn the_sliding_sums_match_sums_made_anew() {
+        let horizon = 10;
+        let mut d = CoefficientDynamics::new(horizon);
+        let (mut compared, mut slid) = (0, 0);
+        for k in 0..400 {
+            let t = k as f64;
+            let b = circle(2.0 + 0.05 * t + 0.3 * (1.7 * t).sin(), 30.0 + 4.0 * (0.2 * t).sin());
+            let fit = (k % 7 != 3 && !(150..170).contains(&k)).then_some(b);
+            d.observe(k, fit.as_deref(), curve_distance_sq);
+            let Some(sums) = &d.sums else { continue };
+            let made = MotionSums::new(&d.history, sums.tick, horizon, sums.omega);
+            let scale = made.gram[0][0];
+            for (a, b) in sums.gram.iter().flatten().zip(made.gram.iter().flatten()) {
+                assert!((a - b).abs() < 1e-11 * scale, "tick {k}: gram {a} vs {b}");
+            }
+            for (a, b) in sums.rhs.iter().flatten().zip(made.rhs.iter().flatten()) {
+                assert!((a - b).abs() < 1e-11 * 40.0 * scale, "tick {k}: rhs {a} vs {b}");
+            }
+            compared += 1;
+            slid += usize::from(d.since_search > 1);
+        }
+        assert!(compared > 300 && slid > 250, "{compared} ticks compared, {slid} slid");
     }
 
     #[test]

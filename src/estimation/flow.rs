@@ -22,7 +22,7 @@
 
 use std::collections::VecDeque;
 
-use nalgebra::{DMatrix, DVectorView};
+use nalgebra::DMatrix;
 
 use super::basis::Basis;
 use crate::geometry::DVec2;
@@ -64,15 +64,22 @@ impl Frame {
     fn terms(&self, p: DVec2, t: f64, out: &mut [f64]) {
         let q = (p - self.centre) / self.scale;
         let tau = (t - self.t_ref) / self.t_scale;
+        // Powers by repeated products, as `powi` makes them for these degrees.
+        let (mut xs, mut ys) = ([1.0; DEGREE + 1], [1.0; DEGREE + 1]);
+        for i in 1..=DEGREE {
+            xs[i] = xs[i - 1] * q.x;
+            ys[i] = ys[i - 1] * q.y;
+        }
         let mut k = 0;
         for total in 0..=DEGREE {
             for j in 0..=total {
-                out[k] = q.x.powi((total - j) as i32) * q.y.powi(j as i32);
+                out[k] = xs[total - j] * ys[j];
                 k += 1;
             }
         }
+        let mut w = 1.0;
         for d in 1..=TIME_DEGREE {
-            let w = tau.powi(d as i32);
+            w *= tau;
             for m in 0..SPACE_TERMS {
                 out[d * SPACE_TERMS + m] = out[m] * w;
             }
@@ -122,13 +129,22 @@ impl FlowWindow {
 
     /// This robot's pair in `frame`.
     pub fn pair(&self, frame: Frame) -> FlowPair {
-        let mut pair = FlowPair::new();
-        let mut phi = [0.0; Frame::len()];
-        for r in &self.readings {
-            frame.terms(r.p, r.t, &mut phi);
-            pair.add(&phi, r.v);
+        // The terms of every reading as the columns of one matrix, so that the sums
+        // are two matrix products (a rank-one update per reading was a twentieth of
+        // an advected run).
+        let len = Frame::len();
+        let mut phi = DMatrix::<f64>::zeros(len, self.readings.len());
+        let mut v = DMatrix::<f64>::zeros(self.readings.len(), 2);
+        for (i, r) in self.readings.iter().enumerate() {
+            frame.terms(r.p, r.t, phi.column_mut(i).as_mut_slice());
+            (v[(i, 0)], v[(i, 1)]) = (r.v.x, r.v.y);
         }
-        pair
+        FlowPair {
+            gram: &phi * phi.transpose(),
+            moment: &phi * v,
+            sum_sq: self.readings.iter().map(|r| r.v.length_squared()).sum(),
+            count: self.readings.len(),
+        }
     }
 }
 
@@ -151,16 +167,6 @@ impl FlowPair {
     pub fn new() -> Self {
         let len = Frame::len();
         Self { gram: DMatrix::zeros(len, len), moment: DMatrix::zeros(len, 2), sum_sq: 0.0, count: 0 }
-    }
-
-    fn add(&mut self, phi: &[f64], v: DVec2) {
-        // A view of the caller's terms: no vector allocated per reading.
-        let phi = DVectorView::from_slice(phi, phi.len());
-        self.gram.ger(1.0, &phi, &phi, 1.0);
-        self.moment.column_mut(0).axpy(v.x, &phi, 1.0);
-        self.moment.column_mut(1).axpy(v.y, &phi, 1.0);
-        self.sum_sq += v.length_squared();
-        self.count += 1;
     }
 
     /// Add another robot's pair.
@@ -309,6 +315,47 @@ mod tests {
             let r = p - c;
             DVec2::new(-r.y, r.x) * omega + drift
         }
+    }
+
+    /// The pair's sums against each reading's terms, written out as monomials
+    /// x^a y^b τ^c, summed one reading at a time.
+    #[test]
+    fn the_pair_sums_every_readings_outer_products() {
+        let frame = Frame { centre: DVec2::new(4.0, -1.0), scale: 15.0, t_ref: 30.0, t_scale: 45.0 };
+        let mut w = FlowWindow::new(100.0);
+        for k in 0..60 {
+            let a = k as f64 * 0.61;
+            let p = DVec2::new(18.0 * a.cos() + 3.0, 9.0 * a.sin() - 2.0);
+            w.push(FlowReading { t: 10.0 + k as f64, p, v: DVec2::new(0.1 * a.sin(), -0.05 * a.cos()) });
+        }
+        let pair = w.pair(frame);
+        let len = Frame::len();
+        let (mut gram, mut moment, mut sum_sq) =
+            (DMatrix::<f64>::zeros(len, len), DMatrix::<f64>::zeros(len, 2), 0.0);
+        for r in &w.readings {
+            let q = (r.p - frame.centre) / frame.scale;
+            let tau = (r.t - frame.t_ref) / frame.t_scale;
+            let mut phi = Vec::new();
+            for c in 0..=TIME_DEGREE {
+                for total in 0..=DEGREE {
+                    for b in 0..=total {
+                        phi.push(q.x.powi((total - b) as i32) * q.y.powi(b as i32) * tau.powi(c as i32));
+                    }
+                }
+            }
+            for i in 0..len {
+                for j in 0..len {
+                    gram[(i, j)] += phi[i] * phi[j];
+                }
+                moment[(i, 0)] += phi[i] * r.v.x;
+                moment[(i, 1)] += phi[i] * r.v.y;
+            }
+            sum_sq += r.v.length_squared();
+        }
+        assert!((&pair.gram - &gram).amax() < 1e-12 * gram.amax(), "{}", (&pair.gram - &gram).amax());
+        assert!((&pair.moment - &moment).amax() < 1e-12 * moment.amax());
+        assert!((pair.sum_sq - sum_sq).abs() < 1e-12 * sum_sq);
+        assert_eq!(pair.count, 60);
     }
 
     #[test]

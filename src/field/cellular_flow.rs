@@ -60,7 +60,7 @@ impl CellularFlow {
     /// vertices share the cells' shift at each stage's time, found once. The points
     /// move independently, so they are shared among the workers (the same numbers
     /// however they are split): the step's eight sine-cosine pairs a point were a
-    /// fifth of an advected run's main thread.
+    /// fifth of an advected run's main thread, and are two now.
     pub fn rk4_all(&self, points: &mut [DVec2], t: f64, h: f64) {
         let shifts = self.stage_shifts(t, h);
         points.par_chunks_mut(RK4_CHUNK).for_each(|chunk| {
@@ -75,13 +75,49 @@ impl CellularFlow {
         [self.shift(t), self.shift(t + 0.5 * h), self.shift(t + h)]
     }
 
+    /// One step from p. The stages' points lie within U h of p and their shifts
+    /// within b ω h of its own, so each stage's phases are p's turned by small
+    /// angles: one sine-cosine pair per coordinate at p, and the angle-addition
+    /// formulas with short series for the rest (a quarter of the library calls).
     fn rk4_shifted(&self, p: DVec2, h: f64, [s0, s1, s2]: [f64; 3]) -> DVec2 {
-        let k1 = self.velocity_shifted(p, s0);
-        let k2 = self.velocity_shifted(p + k1 * (0.5 * h), s1);
-        let k3 = self.velocity_shifted(p + k2 * (0.5 * h), s1);
-        let k4 = self.velocity_shifted(p + k3 * h, s2);
+        let scale = PI / self.cell_size;
+        let (sx, cx) = (scale * (p.x - self.origin.x + s0)).sin_cos();
+        let (sy, cy) = (scale * (p.y - self.origin.y)).sin_cos();
+        // The velocity where p's phases are turned by (a, b).
+        let turned = |a: f64, b: f64| {
+            let ((sa, ca), (sb, cb)) = (small_sin_cos(a), small_sin_cos(b));
+            let (sin_x, cos_x) = (sx * ca + cx * sa, cx * ca - sx * sa);
+            let (sin_y, cos_y) = (sy * cb + cy * sb, cy * cb - sy * sb);
+            DVec2::new(self.strength * sin_x * cos_y, -self.strength * cos_x * sin_y)
+        };
+        let k1 = DVec2::new(self.strength * sx * cy, -self.strength * cx * sy);
+        let at = |d: DVec2, shift: f64| turned(scale * (d.x + shift - s0), scale * d.y);
+        let k2 = at(k1 * (0.5 * h), s1);
+        let k3 = at(k2 * (0.5 * h), s1);
+        let k4 = at(k3 * h, s2);
         p + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
     }
+}
+
+/// Below this angle the series of [`small_sin_cos`] are exact to rounding: their
+/// first omitted terms, a⁹/9! and a¹⁰/10!, are under 1e-17.
+const SMALL_ANGLE: f64 = 0.05;
+
+/// sin a and cos a: by their Taylor series through a⁷ and a⁸ for |a| below
+/// [`SMALL_ANGLE`] (the stages of a contour step turn by about 1e-3), by the
+/// library otherwise.
+fn small_sin_cos(a: f64) -> (f64, f64) {
+    if a.abs() >= SMALL_ANGLE {
+        return a.sin_cos();
+    }
+    // Horner's rule on the series' coefficients (products, not divisions, which
+    // cost several times as much).
+    const SIN: [f64; 3] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0];
+    const COS: [f64; 4] = [-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0];
+    let a2 = a * a;
+    let sin = a + a * a2 * (SIN[0] + a2 * (SIN[1] + a2 * SIN[2]));
+    let cos = 1.0 + a2 * (COS[0] + a2 * (COS[1] + a2 * (COS[2] + a2 * COS[3])));
+    (sin, cos)
 }
 
 #[cfg(test)]
@@ -113,6 +149,55 @@ mod tests {
             assert!(end.distance(start) > 1e-3, "the particle moved");
             assert!(end.distance(p) < 1e-10, "{end} vs {p}");
         }
+    }
+
+    /// The step by turned phases against the same classical step made with the
+    /// velocity's own sines and cosines at every stage, on the shipped cells and on
+    /// cells so small and fast that the stages turn past [`SMALL_ANGLE`].
+    #[test]
+    fn rk4_by_turned_phases_matches_the_direct_step() {
+        let shipped = CellularFlow {
+            cell_size: 80.0,
+            strength: 0.12,
+            modulation: 0.12,
+            period: 400.0,
+            origin: DVec2::ZERO,
+        };
+        let fast = CellularFlow {
+            cell_size: 2.0,
+            strength: 3.0,
+            modulation: 0.3,
+            period: 5.0,
+            origin: DVec2::new(0.4, -0.7),
+        };
+        for (f, h) in [(&shipped, 0.25), (&fast, 0.25), (&fast, 0.01)] {
+            for i in 0..200 {
+                let p = DVec2::new(i as f64 * 0.731 - 40.0, ((i * i) % 97) as f64 * 0.83 - 40.0);
+                let t = i as f64 * 3.7;
+                let [s0, s1, s2] = f.stage_shifts(t, h);
+                let k1 = f.velocity_shifted(p, s0);
+                let k2 = f.velocity_shifted(p + k1 * (0.5 * h), s1);
+                let k3 = f.velocity_shifted(p + k2 * (0.5 * h), s1);
+                let k4 = f.velocity_shifted(p + k3 * h, s2);
+                let direct = p + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+                let turned = f.rk4_shifted(p, h, [s0, s1, s2]);
+                // Both end in p + Δ, which rounds to p's last bits.
+                let tolerance = 8.0 * f64::EPSILON * p.length().max(1.0);
+                assert!(turned.distance(direct) < tolerance, "{turned} vs {direct} at {p}, h {h}");
+            }
+        }
+    }
+
+    /// The short series against the library across their range, and the fallback.
+    #[test]
+    fn small_sin_cos_is_exact_to_rounding() {
+        for i in -1000..=1000 {
+            let a = i as f64 * 1e-4;
+            let ((s, c), (ls, lc)) = (small_sin_cos(a), a.sin_cos());
+            assert!((s - ls).abs() <= 2.0 * f64::EPSILON * ls.abs().max(1e-300), "sin {a}: {s} vs {ls}");
+            assert!((c - lc).abs() <= 2.0 * f64::EPSILON, "cos {a}: {c} vs {lc}");
+        }
+        assert_eq!(small_sin_cos(0.7), 0.7f64.sin_cos());
     }
 
     #[test]

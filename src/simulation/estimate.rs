@@ -524,7 +524,7 @@ impl EstimationStage {
             let widest =
                 fit.band_sigmas(pass.fusion.started, PROBES, scatter).into_iter().fold(0.0, f64::max);
             if widest > FALLBACK_BAND_SHARE * pass.perimeter {
-                return self.narrowest_fit(pass.fusion.started, pair, n, ring);
+                return self.narrowest_fit(pass.fusion.started, pair, n, ring, Some((fit, scatter)));
             }
             return Some((fit, n, scatter));
         }
@@ -535,7 +535,7 @@ impl EstimationStage {
         let by_time =
             if pass.full { n } else { ((n + 1) as f64 * count / self.window as f64).floor() as usize };
         let highest = (laps.floor() as usize).checked_sub(1)?.min(by_time).min(n);
-        self.narrowest_fit(pass.fusion.started, pair, highest, ring)
+        self.narrowest_fit(pass.fusion.started, pair, highest, ring, None)
     }
 
     /// Passes dropped on the way.
@@ -550,23 +550,34 @@ impl EstimationStage {
 
     /// Of the degrees 0..=`highest`, the fit whose band at t is narrowest on average:
     /// a lower degree leaves more scatter, a higher one a slope the few data cannot
-    /// pin down. Returns (fit, degree, normal scatter).
+    /// pin down. `known` is the fit of degree `highest` and its scatter, where the
+    /// caller has made them. Returns (fit, degree, normal scatter).
     fn narrowest_fit(
         &self,
         t: f64,
         pair: &FusedPair,
         highest: usize,
         ring: &RingNetwork,
+        mut known: Option<(CurveFit, f64)>,
     ) -> Option<(CurveFit, usize, f64)> {
-        (0..=highest)
-            .filter_map(|d| {
-                let fit = self.estimator.solve(pair, d).ok()?;
-                let scatter = fit.normal_scatter(self.estimator.samples(ring));
-                let width: f64 = fit.band_sigmas(t, PROBES, scatter).into_iter().sum();
-                Some((width, fit, d, scatter))
-            })
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|(_, fit, d, scatter)| (fit, d, scatter))
+        let mut narrowest: Option<(f64, CurveFit, usize, f64)> = None;
+        for d in 0..=highest {
+            let made = if d == highest { known.take() } else { None };
+            let (fit, scatter) = match made {
+                Some(made) => made,
+                None => {
+                    let Ok(fit) = self.estimator.solve(pair, d) else { continue };
+                    let scatter = fit.normal_scatter(self.estimator.samples(ring));
+                    (fit, scatter)
+                }
+            };
+            let width: f64 = fit.band_sigmas(t, PROBES, scatter).into_iter().sum();
+            // The first of equal widths, as `min_by` would keep.
+            if narrowest.as_ref().is_none_or(|n| width.total_cmp(&n.0).is_lt()) {
+                narrowest = Some((width, fit, d, scatter));
+            }
+        }
+        narrowest.map(|(_, fit, d, scatter)| (fit, d, scatter))
     }
 
     /// This tick's estimate, if one was made.
