@@ -112,7 +112,7 @@ impl<'a> ArcLengths<'a> {
         if n == 0 || self.perimeter <= 0.0 {
             return 0.0;
         }
-        let x = u.rem_euclid(1.0) * n as f64;
+        let x = wrap_loop(u) * n as f64;
         let i = (x.floor() as usize).min(n - 1);
         let (along, len) = self.edges[i];
         (along + (x - i as f64) * len) / self.perimeter
@@ -362,6 +362,16 @@ pub fn wrap_angle(a: f64) -> f64 {
     x
 }
 
+/// A curve parameter wrapped to [0, 1) (to 1 itself where a tiny negative s
+/// rounds there): `s.rem_euclid(1.0)` to the last bit but the sign of a zero,
+/// without the software `fmod` it calls, which cost more than the sine and cosine
+/// of the Fourier terms that follow it.
+pub fn wrap_loop(s: f64) -> f64 {
+    // s − ⌊s⌋ is exact for s ≥ 0; below, it rounds the same real number as
+    // (s − trunc s) + 1 does.
+    s - s.floor()
+}
+
 /// Wrap a curve-parameter difference to (-0.5, 0.5].
 pub fn wrap_unit(d: f64) -> f64 {
     let x = d - d.round();
@@ -371,6 +381,20 @@ pub fn wrap_unit(d: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `wrap_loop` against `rem_euclid`, bit for bit, on parameters of both signs,
+    /// whole numbers, the neighbours of 1 and values far from the loop.
+    #[test]
+    fn wrap_loop_is_rem_euclid_to_the_bit() {
+        let mut values = vec![0.0, 1.0, -1.0, 3.0, -7.0, 0.999_999_999_999, -1e-20, 1e-300, 2.5e6 + 0.3];
+        values.extend([1.0f64, -1.0, 0.5].iter().flat_map(|&v| [v.next_up(), v.next_down()]));
+        values.extend((0..2000).map(|i| (i as f64 - 1000.0) * 0.013_7 + 1e-3 * (i as f64).sin()));
+        for s in values {
+            let (got, want) = (wrap_loop(s), s.rem_euclid(1.0));
+            assert!(got == want && (0.0..=1.0).contains(&got), "{s}: {got} vs {want}");
+        }
+        assert!(wrap_loop(f64::NAN).is_nan() && wrap_loop(f64::INFINITY).is_nan());
+    }
 
     #[test]
     fn a_crossing_polygon_s_region_comes_apart_into_simple_pieces() {

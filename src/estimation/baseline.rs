@@ -3,7 +3,7 @@
 //! boundary, because old vertices stay where the boundary used to be.
 
 use super::Sample;
-use crate::geometry::DVec2;
+use crate::geometry::{DVec2, wrap_loop};
 
 /// Bins over one lap of s; each keeps its most recent sample.
 pub const LAP_BINS: usize = 128;
@@ -12,14 +12,14 @@ pub const LAP_BINS: usize = 128;
 pub fn last_lap_polygon<'a>(samples: impl IntoIterator<Item = &'a Sample>) -> Vec<DVec2> {
     let mut bins: Vec<Option<Sample>> = vec![None; LAP_BINS];
     for s in samples {
-        let frac = s.s.rem_euclid(1.0);
+        let frac = wrap_loop(s.s);
         let b = ((frac * LAP_BINS as f64) as usize).min(LAP_BINS - 1);
         if bins[b].is_none_or(|old| s.t > old.t) {
             bins[b] = Some(*s);
         }
     }
     let mut kept: Vec<Sample> = bins.into_iter().flatten().collect();
-    kept.sort_by(|a, b| a.s.rem_euclid(1.0).total_cmp(&b.s.rem_euclid(1.0)));
+    kept.sort_by(|a, b| wrap_loop(a.s).total_cmp(&wrap_loop(b.s)));
     kept.into_iter().map(|s| s.p).collect()
 }
 

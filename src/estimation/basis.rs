@@ -11,6 +11,8 @@ use std::collections::HashMap;
 use std::f64::consts::TAU;
 use std::sync::{Arc, Mutex, OnceLock};
 
+use crate::geometry::wrap_loop;
+
 /// τ = (t − t_ref)/t_scale.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimeScaling {
@@ -74,7 +76,7 @@ impl Basis {
         if m == 0 {
             return;
         }
-        let (s1, c1) = (TAU * s.rem_euclid(1.0)).sin_cos();
+        let (s1, c1) = (TAU * wrap_loop(s)).sin_cos();
         let (mut sk, mut ck) = (s1, c1);
         for k in 1..=m {
             out[k] = sk;

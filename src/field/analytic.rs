@@ -10,7 +10,7 @@ use std::f64::consts::{PI, TAU};
 use std::sync::OnceLock;
 
 use super::BoundaryField;
-use crate::geometry::DVec2;
+use crate::geometry::{DVec2, wrap_loop};
 
 /// Vertices used for `polygon(t)`; exact γ is available through [`Self::gamma`].
 pub const POLYGON_POINTS: usize = 512;
@@ -31,7 +31,7 @@ impl Default for AnalyticPaperField {
 
 impl AnalyticPaperField {
     fn d(s: f64) -> f64 {
-        let s = s.rem_euclid(1.0);
+        let s = wrap_loop(s);
         if (0.25..=0.75).contains(&s) { 0.0 } else { 1.0 }
     }
 

@@ -33,7 +33,7 @@ use crate::estimation::kalman::{CoefficientFilter, Motion};
 use crate::estimation::pass::FusionPass;
 use crate::estimation::relabel::Relabel;
 use crate::estimation::{CurveFit, Sample};
-use crate::geometry::{ArcLengths, DVec2};
+use crate::geometry::{ArcLengths, DVec2, wrap_loop};
 use crate::metrics::delta;
 use crate::scenario::{ForecastModel, RelabelTarget, Scenario, WireFormat};
 
@@ -613,7 +613,7 @@ const COVERAGE_BINS: usize = 32;
 fn covers_the_loop<'a>(samples: impl IntoIterator<Item = &'a Sample>) -> bool {
     let mut seen = [false; COVERAGE_BINS];
     for s in samples {
-        let bin = (s.s.rem_euclid(1.0) * COVERAGE_BINS as f64) as usize;
+        let bin = (wrap_loop(s.s) * COVERAGE_BINS as f64) as usize;
         seen[bin.min(COVERAGE_BINS - 1)] = true;
     }
     seen.iter().all(|&b| b)
