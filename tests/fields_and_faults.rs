@@ -104,6 +104,28 @@ fn a_gps_outage_leaves_the_labels_and_the_estimate_intact() {
     }
 }
 
+/// The leader and the robot after it out at once, and back at once: the leader's s
+/// is placed from that robot's cut, and both came back with unlabelled paths, so
+/// nothing was labelled again and the estimate stopped for good (first seen on
+/// advected-dye with 4 boats, seed 8, from 766 s). Now the last robot whose path
+/// carries s leads until the token has placed them.
+#[test]
+fn the_leader_and_its_successor_out_together_come_back_labelled() {
+    use boundary_fleet::scenario::{GpsOutageFault, NetworkConfig};
+    let mut s = common::scenario("radio-ring");
+    s.network = NetworkConfig::default();
+    s.seed = 0;
+    s.faults.gps_outage = [0, 4].map(|robot| GpsOutageFault { robot, at: 180.0, duration: 30.0 }).to_vec();
+    let out = common::run_with_history(&s);
+    let late: Vec<f64> = out.history.iter().filter(|r| r.t > 300.0).filter_map(|r| r.delta).collect();
+    let ticks = out.history.iter().filter(|r| r.t > 300.0).count();
+    assert_eq!(late.len(), ticks, "an estimate at every tick after 300 s");
+    let worst = late.iter().copied().fold(0.0, f64::max);
+    assert!(worst < 0.03, "δ after the outages up to {worst:.4}");
+    let share = out.summary.labelled_share.unwrap();
+    assert!(share > 0.9, "labelled share {share:.3}");
+}
+
 /// Crossing samples come irregularly, so a boat that lost its fix was once left in
 /// the piecewise boundary: after a 60-s outage its stale path was joined to its next
 /// fix by a chord across the boundary, and over these 700 s δ reached 163 % (mean
