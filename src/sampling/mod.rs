@@ -501,7 +501,7 @@ impl CooperativeSampler {
     }
 
     /// Eq. 5 re-applied every period, anchored at the leader: the last of `members`
-    /// (in ring order, the last member that is not away).
+    /// (in ring order, the last member that is not away and whose path carries s).
     ///
     /// The leader's own s advances by arc length, Δs = ‖Δz‖/ℓ. A token then goes
     /// round the ring from the leader carrying its s and the running sum of ℓ, so
