@@ -49,7 +49,7 @@
 
 use std::collections::VecDeque;
 
-use nalgebra::{Cholesky, DMatrix, DVector};
+use nalgebra::{Cholesky, SMatrix, U2, U4, Vector2, Vector4};
 
 use super::kalman::CoefficientFilter;
 
@@ -351,13 +351,11 @@ impl CoefficientDynamics {
         let design = MotionDesign::from_gram(omega, &sums.gram)?;
         let (mut forecast, mut near_values) =
             (Vec::with_capacity(sums.rhs.len()), Vec::with_capacity(sums.rhs.len()));
-        let nearer = design.row_vector(near);
-        let mut c = DVector::<f64>::zeros(design.k);
+        let nearer = MotionDesign::row(omega, near);
         for series in &sums.rhs {
-            c.copy_from_slice(&series[..design.k]);
-            design.normal.solve_mut(&mut c);
-            forecast.push(c.dot(&design.ahead));
-            near_values.push(c.dot(&nearer));
+            let c = design.solve(series);
+            forecast.push(design.dot(&c, &design.ahead));
+            near_values.push(design.dot(&c, &nearer));
         }
         Some((pairs(&forecast), pairs(&near_values)))
     }
@@ -458,11 +456,19 @@ fn pairs(v: &[f64]) -> Coefficients {
 /// The least squares on [1, u] or [1, u, cos ωu, sin ωu]: the factor of the
 /// normal matrix and the row one horizon ahead.
 struct MotionDesign {
-    omega: Option<f64>,
     /// Terms per series: 2 or 4.
     k: usize,
-    normal: Cholesky<f64, nalgebra::Dyn>,
-    ahead: DVector<f64>,
+    normal: NormalFactor,
+    ahead: [f64; 4],
+}
+
+/// The normal matrix's factor, of a size fixed at compile time: the search for ω
+/// solves it for every series at every frequency tried (40 × 42 solves on
+/// `paper-analytic`), where a factor sized at run time spent more on its loops
+/// than on its arithmetic. The arithmetic is the same, in the same order.
+enum NormalFactor {
+    Trend(Cholesky<f64, U2>),
+    Oscillation(Cholesky<f64, U4>),
 }
 
 impl MotionDesign {
@@ -483,17 +489,42 @@ impl MotionDesign {
     /// The design whose normal matrix is Σ row rowᵀ = `gram` (its leading block
     /// for the trend alone).
     fn from_gram(omega: Option<f64>, gram: &[[f64; 4]; 4]) -> Option<Self> {
-        let k = if omega.is_some() { 4 } else { 2 };
-        let mut g = DMatrix::<f64>::from_fn(k, k, |a, b| gram[a][b]);
         // The trend and a slow oscillation are nearly collinear; the ridge keeps the
         // factor finite without moving a well-posed fit.
-        let ridge = 1e-9 * g.trace();
-        for a in 0..k {
-            g[(a, a)] += ridge;
+        fn ridged<const K: usize>(gram: &[[f64; 4]; 4]) -> SMatrix<f64, K, K> {
+            let mut g = SMatrix::<f64, K, K>::from_fn(|a, b| gram[a][b]);
+            let ridge = 1e-9 * g.trace();
+            for a in 0..K {
+                g[(a, a)] += ridge;
+            }
+            g
         }
-        let normal = Cholesky::new(g)?;
-        let ahead = DVector::from_column_slice(&Self::row(omega, 1.0)[..k]);
-        Some(Self { omega, k, normal, ahead })
+        let (k, normal) = match omega {
+            None => (2, NormalFactor::Trend(Cholesky::new(ridged::<2>(gram))?)),
+            Some(_) => (4, NormalFactor::Oscillation(Cholesky::new(ridged::<4>(gram))?)),
+        };
+        Some(Self { k, normal, ahead: Self::row(omega, 1.0) })
+    }
+
+    /// The fit's terms for a right-hand side (its first k entries; the rest are 0).
+    fn solve(&self, rhs: &[f64; 4]) -> [f64; 4] {
+        match &self.normal {
+            NormalFactor::Trend(f) => {
+                let mut c = Vector2::new(rhs[0], rhs[1]);
+                f.solve_mut(&mut c);
+                [c[0], c[1], 0.0, 0.0]
+            }
+            NormalFactor::Oscillation(f) => {
+                let mut c = Vector4::from(*rhs);
+                f.solve_mut(&mut c);
+                c.into()
+            }
+        }
+    }
+
+    /// Σ aᵢ bᵢ over the fit's k terms, summed in order.
+    fn dot(&self, a: &[f64; 4], b: &[f64; 4]) -> f64 {
+        a[..self.k].iter().zip(&b[..self.k]).fold(0.0, |sum, (a, b)| sum + a * b)
     }
 
     fn row(omega: Option<f64>, u: f64) -> [f64; 4] {
@@ -501,11 +532,6 @@ impl MotionDesign {
             None => [1.0, u, 0.0, 0.0],
             Some(w) => [1.0, u, (w * u).cos(), (w * u).sin()],
         }
-    }
-
-    /// The row at u, as a vector of the fit's terms.
-    fn row_vector(&self, u: f64) -> DVector<f64> {
-        DVector::from_column_slice(&Self::row(self.omega, u)[..self.k])
     }
 }
 
@@ -569,7 +595,7 @@ impl MotionSamples {
     fn residual(&self, omega: Option<f64>) -> Option<(f64, usize)> {
         let (design, rows) = MotionDesign::new(&self.u, omega)?;
         let k = design.k;
-        let (mut r, mut c) = (DVector::<f64>::zeros(k), DVector::<f64>::zeros(k));
+        let mut r = [0.0; 4];
         let mut rss = 0.0;
         for (((y, w), yy), trend) in
             self.series.iter().zip(&self.weights).zip(&self.squares).zip(&self.trend_rhs)
@@ -585,9 +611,8 @@ impl MotionSamples {
                 }
                 (r[2], r[3]) = (cos, sin);
             }
-            c.copy_from(&r);
-            design.normal.solve_mut(&mut c);
-            rss += w * (yy - c.dot(&r)).max(0.0);
+            let c = design.solve(&r);
+            rss += w * (yy - design.dot(&c, &r)).max(0.0);
         }
         Some((rss, k))
     }
@@ -643,6 +668,8 @@ fn blend(mean: &mut Option<f64>, x: f64) {
 
 #[cfg(test)]
 mod tests {
+    use nalgebra::{DMatrix, DVector};
+
     use super::*;
 
     /// Coefficients of a circle of radius r centred at (cx, 0), M = 1 (g = [1, sin, cos]).
