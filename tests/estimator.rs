@@ -338,6 +338,35 @@ fn the_online_sigma_band_widens_where_the_ridge_fills_in() {
     assert!(hi > 1e4 * fit.sigma(), "{hi} vs {}", fit.sigma());
 }
 
+/// A window keeps each sample's Fourier terms, and the scatter from them is the
+/// scatter computed afresh, to the bit, on a window that has slid past its first
+/// samples (labels over several laps, times over its span).
+#[test]
+fn the_windows_terms_give_the_same_scatter() {
+    let basis = Basis::new(6, 1, TimeScaling::IDENTITY);
+    let mut window = RobotWindow::new(150, 0.99, basis);
+    let mut samples = Vec::new();
+    for k in 0..400 {
+        let (t, s) = (k as f64 * 0.005, k as f64 * 0.013 - 0.2);
+        let r = 20.0 + 2.0 * (3.0 * TAU * s).sin() + 0.5 * t;
+        let smp =
+            Sample { t, s, p: DVec2::new(r * (TAU * s).cos(), r * (TAU * s).sin() + 0.05 * (k % 7) as f64) };
+        window.push(smp);
+        samples.push(smp);
+    }
+    let kept = &samples[samples.len() - 150..];
+    for ((smp, g), want) in window.samples_with_terms().zip(kept) {
+        let mut fresh = vec![0.0; basis.fourier_len()];
+        basis.fourier_terms(want.s, &mut fresh);
+        assert_eq!((smp, g), (want, &fresh[..]));
+    }
+    let fit = batch::fit(&basis, kept, None).unwrap();
+    let (cached, fresh) =
+        (fit.normal_scatter_with_terms(window.samples_with_terms()), fit.normal_scatter(kept));
+    assert!(fresh > 0.01, "a scatter to compare: {fresh}");
+    assert_eq!(cached.to_bits(), fresh.to_bits(), "{cached} vs {fresh}");
+}
+
 /// The band's scatter counts only how far samples lie across the curve: samples
 /// pushed ±d along the true normal of a circle give d, samples slid along it none.
 #[test]

@@ -162,14 +162,40 @@ impl CurveFit {
     /// component along the curve's normal at the sample's s. Errors along the curve
     /// (in the labels s) do not move the boundary, so they are left out.
     pub fn normal_scatter<'a>(&self, samples: impl IntoIterator<Item = &'a Sample>) -> f64 {
+        self.scatter_of(samples.into_iter().map(|smp| (smp, None)).collect())
+    }
+
+    /// [`CurveFit::normal_scatter`] of samples whose Fourier terms g(s) are known
+    /// (a window keeps them), which is most of the work saved.
+    pub fn normal_scatter_with_terms<'a>(
+        &self,
+        samples: impl IntoIterator<Item = (&'a Sample, &'a [f64])>,
+    ) -> f64 {
+        self.scatter_of(samples.into_iter().map(|(smp, g)| (smp, Some(g))).collect())
+    }
+
+    fn scatter_of(&self, samples: Vec<(&Sample, Option<&[f64]>)>) -> f64 {
         // A large fleet's window holds thousands of samples, scored every tick, so
         // they are spread over the threads; the squares are summed in order, as one
         // thread would, so the result does not depend on how they were split.
-        let samples: Vec<&Sample> = samples.into_iter().collect();
+        let m = self.basis.fourier;
         let squares: Vec<f64> = samples
             .par_iter()
             .with_min_len(SCATTER_CHUNK)
-            .map_init(|| self.scratch(), |(g, b), smp| self.normal_residual(smp, g, b).1.powi(2))
+            .map_init(
+                || self.scratch(),
+                |(g, b), (smp, known)| {
+                    let g = match known {
+                        Some(known) => &known[..],
+                        None => {
+                            self.basis.fourier_terms(smp.s, g);
+                            &g[..]
+                        }
+                    };
+                    debug_assert_eq!(g.len(), 2 * m + 1, "terms of this basis");
+                    self.normal_residual_from(smp, g, b).1.powi(2)
+                },
+            )
             .collect();
         let sum = squares.iter().fold(0.0, |sum, sq| sum + sq);
         let dof = squares.len().saturating_sub(self.basis.dim()).max(1);
@@ -190,8 +216,14 @@ impl CurveFit {
 
     /// One sample's unit normal and residual along it, with buffers from [`CurveFit::scratch`].
     fn normal_residual(&self, smp: &Sample, g: &mut [f64], b: &mut [[f64; 2]]) -> (DVec2, f64) {
+        self.basis.fourier_terms(smp.s, g);
+        self.normal_residual_from(smp, g, b)
+    }
+
+    /// The same, from the sample's Fourier terms `g` = g(s).
+    fn normal_residual_from(&self, smp: &Sample, g: &[f64], b: &mut [[f64; 2]]) -> (DVec2, f64) {
         self.coefficients_into(smp.t, b);
-        let (point, tangent) = point_and_tangent(&self.basis, b, smp.s, g);
+        let (point, tangent) = point_and_tangent_from(self.basis.fourier, b, g);
         let normal = DVec2::new(tangent.y, -tangent.x).normalize_or_zero();
         (normal, (smp.p - point).dot(normal))
     }
@@ -246,8 +278,12 @@ pub fn fourier_curve(basis: &Basis, b: &[[f64; 2]], k: usize) -> Vec<DVec2> {
 /// g(s): the derivative of the k-th sine is 2πk times the k-th cosine, and of the
 /// cosine −2πk times the sine.
 fn point_and_tangent(basis: &Basis, b: &[[f64; 2]], s: f64, g: &mut [f64]) -> (DVec2, DVec2) {
-    let m = basis.fourier;
     basis.fourier_terms(s, g);
+    point_and_tangent_from(basis.fourier, b, g)
+}
+
+/// [`point_and_tangent`] from g(s) already evaluated (M = `m` harmonics).
+fn point_and_tangent_from(m: usize, b: &[[f64; 2]], g: &[f64]) -> (DVec2, DVec2) {
     let mut p = DVec2::from(b[0]);
     let mut d = DVec2::ZERO;
     for k in 1..=m {

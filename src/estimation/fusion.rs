@@ -116,6 +116,14 @@ impl FleetEstimator {
     pub fn samples<'a>(&'a self, ring: &'a RingNetwork) -> impl Iterator<Item = &'a Sample> + 'a {
         ring.members().iter().flat_map(move |&r| self.windows[r].samples())
     }
+
+    /// The same samples, each with its Fourier terms g(s) as its window keeps them.
+    pub fn samples_with_terms<'a>(
+        &'a self,
+        ring: &'a RingNetwork,
+    ) -> impl Iterator<Item = (&'a Sample, &'a [f64])> + 'a {
+        ring.members().iter().flat_map(move |&r| self.windows[r].samples_with_terms())
+    }
 }
 
 /// A fused pair and the time basis its robots summed it in (the basis moves on

@@ -4,6 +4,10 @@
 //! sample P ← λP + hhᵀ, and the sample that leaves is removed with its weight
 //! λᵏ. [`RobotWindow::rebase`] rebuilds the pair from the samples for a new time
 //! scaling, which also clears any rounding drift of the up/down-dates.
+//!
+//! It also keeps each sample's Fourier terms g(s): the fit's scatter about the
+//! samples is measured every tick over the whole window, and a sample's s does
+//! not change once it is in.
 
 use std::collections::VecDeque;
 
@@ -16,6 +20,8 @@ pub struct RobotWindow {
     lambda: f64,
     basis: Basis,
     samples: VecDeque<Sample>,
+    /// g(s) of each sample, in the same order.
+    terms: VecDeque<Box<[f64]>>,
     info: Information,
     scratch: Vec<f64>,
 }
@@ -27,6 +33,7 @@ impl RobotWindow {
             lambda,
             basis,
             samples: VecDeque::with_capacity(capacity + 1),
+            terms: VecDeque::with_capacity(capacity + 1),
             info: Information::zeros(basis.dim()),
             scratch: vec![0.0; basis.dim()],
         }
@@ -36,7 +43,11 @@ impl RobotWindow {
         self.info.scale(self.lambda);
         self.info.add_sample(&self.basis, &s, 1.0, &mut self.scratch);
         self.samples.push_back(s);
+        let mut g = vec![0.0; self.basis.fourier_len()];
+        self.basis.fourier_terms(s.s, &mut g);
+        self.terms.push_back(g.into());
         if self.samples.len() > self.capacity {
+            self.terms.pop_front();
             let old = self.samples.pop_front().expect("window is not empty");
             let w = self.lambda.powi(self.capacity as i32);
             self.info.remove_sample(&self.basis, &old, w, &mut self.scratch);
@@ -71,6 +82,11 @@ impl RobotWindow {
 
     pub fn samples(&self) -> impl DoubleEndedIterator<Item = &Sample> + ExactSizeIterator {
         self.samples.iter()
+    }
+
+    /// Each sample with its Fourier terms g(s).
+    pub fn samples_with_terms(&self) -> impl Iterator<Item = (&Sample, &[f64])> {
+        self.samples.iter().zip(self.terms.iter().map(|g| &g[..]))
     }
 
     pub fn len(&self) -> usize {

@@ -518,7 +518,7 @@ impl EstimationStage {
         let measured = pass.perimeter > 0.0;
         if pass.full && !(measured && laps < (n + 1) as f64) {
             let fit = self.estimator.solve(pair, n).ok()?;
-            let scatter = fit.normal_scatter(self.estimator.samples(ring));
+            let scatter = fit.normal_scatter_with_terms(self.estimator.samples_with_terms(ring));
             // Enough laps can still leave degree N barely pinned down (few robots, each
             // on its own stretch of time): then the degree whose band is narrowest.
             let widest =
@@ -567,7 +567,7 @@ impl EstimationStage {
                 Some(made) => made,
                 None => {
                     let Ok(fit) = self.estimator.solve(pair, d) else { continue };
-                    let scatter = fit.normal_scatter(self.estimator.samples(ring));
+                    let scatter = fit.normal_scatter_with_terms(self.estimator.samples_with_terms(ring));
                     (fit, scatter)
                 }
             };
