@@ -8,7 +8,7 @@ use super::estimate::EstimationStage;
 use super::fleet::Fleet;
 use super::sample_truth::SampleErrors;
 use crate::estimation::dynamics::Method;
-use crate::geometry::{ArcLengths, DVec2, nearest_edge, perimeter};
+use crate::geometry::{ArcLengths, DVec2, perimeter};
 use crate::metrics::{RunningStats, TrueRegion};
 
 /// One tick of metrics.
@@ -336,7 +336,10 @@ fn mean(values: impl ExactSizeIterator<Item = f64>) -> f64 {
 /// Per boat, |distance| to the true boundary (`None` for boats out of the water).
 /// Brute force: a few boats against one polygon is cheaper than building a BVH.
 pub fn boat_distances(fleet: &Fleet, active: &[bool], truth: &[DVec2]) -> Vec<Option<f64>> {
-    (0..active.len()).map(|i| active[i].then(|| nearest_edge(fleet.state(i).position, truth).1)).collect()
+    // The nearest edge by runs of edges, skipping those whose box is farther: the
+    // same distance as a scan of every edge (a twentieth of a 9-robot run).
+    let outline = ArcLengths::new(truth);
+    (0..active.len()).map(|i| active[i].then(|| outline.fraction(fleet.state(i).position).1)).collect()
 }
 
 /// The boats more than half the perimeter from the boundary, with their distances:
