@@ -338,6 +338,35 @@ fn the_online_sigma_band_widens_where_the_ridge_fills_in() {
     assert!(hi > 1e4 * fit.sigma(), "{hi} vs {}", fit.sigma());
 }
 
+/// A fit keeps the band's X = L⁻¹F for the first time it is asked at, so the
+/// band at that time comes from it again, and a band at any other time must not:
+/// each against the point-by-point σ √(hᵀP⁻¹h) and against a fit that kept nothing.
+#[test]
+fn the_band_kept_for_one_time_is_not_used_at_another() {
+    let mut data = samples(600, 0.0);
+    for (k, s) in data.iter_mut().enumerate() {
+        s.p += DVec2::new(((k * 7919) % 13) as f64 * 0.01 - 0.06, ((k * 104729) % 11) as f64 * 0.01 - 0.05);
+    }
+    let basis = Basis::new(4, 2, TimeScaling::covering(data.iter().map(|s| s.t)));
+    // Solved as the fleet solves it, from the information pair's Cholesky factor.
+    let mut window = RobotWindow::new(600, 1.0, basis);
+    data.iter().for_each(|s| window.push(*s));
+    let fit = window.information().solve(&basis).unwrap();
+    let fresh = fit.clone();
+    let k = 64;
+    let per_point = |t: f64| (0..k).map(|j| fit.predictive_sigma(t, j as f64 / k as f64)).collect::<Vec<_>>();
+    let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(a, b)| (a - b).abs() <= 1e-9 * b.abs());
+    let (first, other) = (200.0, 450.0);
+    let kept = fit.predictive_sigmas(first, k);
+    for t in [other, first, other] {
+        let band = fit.predictive_sigmas(t, k);
+        assert!(close(&band, &per_point(t)), "at {t}: {band:?} vs {:?}", per_point(t));
+        assert_eq!(band, fresh.clone().predictive_sigmas(t, k), "at {t}");
+    }
+    assert_eq!(kept, fit.predictive_sigmas(first, k));
+    assert!(!close(&kept, &fit.predictive_sigmas(other, k)), "the two times' bands differ");
+}
+
 /// A window keeps each sample's Fourier terms, and the scatter from them is the
 /// scatter computed afresh, to the bit, on a window that has slid past its first
 /// samples (labels over several laps, times over its span).

@@ -4,6 +4,9 @@
 //! B(t) = Σₐ fₐ(t) Cₐ, so each point costs only 2(2M+1) multiply-adds.
 //! The predictive standard deviation at a point is σ √(hᵀ P⁻¹ h).
 
+use std::borrow::Cow;
+use std::sync::OnceLock;
+
 use nalgebra::{Cholesky, DMatrix, DMatrixView, DVector, Dyn};
 use rayon::prelude::*;
 
@@ -35,11 +38,15 @@ pub struct CurveFit {
     spread: Spread,
     sigma: f64,
     count: usize,
+    /// X = L⁻¹F at the first time the band was asked for: a fit's band is asked
+    /// for at the same time twice a tick (the check of its widest σ, then the
+    /// band drawn), and X is most of its cost.
+    whitened: OnceLock<(f64, DMatrix<f64>)>,
 }
 
 impl CurveFit {
     pub fn new(basis: Basis, c: DMatrix<f64>, spread: Spread, sigma: f64, count: usize) -> Self {
-        Self { basis, c, spread, sigma, count }
+        Self { basis, c, spread, sigma, count, whitened: OnceLock::new() }
     }
 
     pub fn basis(&self) -> &Basis {
@@ -122,6 +129,26 @@ impl CurveFit {
     /// not gᵀXᵀXg, keeps the accuracy where the band is narrow beside wide parts.)
     pub fn predictive_sigmas(&self, t: f64, k: usize) -> Vec<f64> {
         let g_len = self.basis.fourier_len();
+        let whitened = self.whitened_at(t);
+        // The grid's rows are the points' g(s): as a column-major (2M + 1) × K
+        // matrix, one product gives Xg for every point at once.
+        let grid = self.basis.fourier_grid(k);
+        let points = DMatrixView::from_slice(&grid, g_len, k);
+        let projected = whitened.as_ref() * points;
+        projected.column_iter().map(|v| self.sigma * v.norm()).collect()
+    }
+
+    /// X = L⁻¹F(t) (see [`CurveFit::predictive_sigmas`]), kept for the first t.
+    fn whitened_at(&self, t: f64) -> Cow<'_, DMatrix<f64>> {
+        match self.whitened.get() {
+            Some((at, x)) if *at == t => Cow::Borrowed(x),
+            Some(_) => Cow::Owned(self.whiten(t)),
+            None => Cow::Borrowed(&self.whitened.get_or_init(|| (t, self.whiten(t))).1),
+        }
+    }
+
+    fn whiten(&self, t: f64) -> DMatrix<f64> {
+        let g_len = self.basis.fourier_len();
         let mut f = [0.0; 8];
         self.basis.poly_terms(t, &mut f[..self.basis.poly + 1]);
         let mut lift = DMatrix::<f64>::zeros(self.basis.dim(), g_len);
@@ -130,19 +157,13 @@ impl CurveFit {
                 lift[(a * g_len + j, j)] = *fa;
             }
         }
-        let whitened = match &self.spread {
+        match &self.spread {
             Spread::Svd(whiten) => whiten * lift,
             Spread::Cholesky(ch) => {
                 ch.l_dirty().solve_lower_triangular_mut(&mut lift);
                 lift
             }
-        };
-        // The grid's rows are the points' g(s): as a column-major (2M + 1) × K
-        // matrix, one product gives Xg for every point at once.
-        let grid = self.basis.fourier_grid(k);
-        let points = DMatrixView::from_slice(&grid, g_len, k);
-        let projected = whitened * points;
-        projected.column_iter().map(|v| self.sigma * v.norm()).collect()
+        }
     }
 
     /// The band's σ at the K points s = j/K of the curve at t: where the boundary
