@@ -181,12 +181,18 @@ fn too_few_samples_is_a_typed_error_not_nan() {
     assert!(batch::fit(&basis, &same, None).is_err());
 }
 
-#[test]
-fn predictive_sigma_grows_away_from_the_data() {
-    let mut data = samples(600, 0.0);
+/// `samples(n, 0.0)` moved by a deterministic jitter of a few centimetres.
+fn jittered_samples(n: usize) -> Vec<Sample> {
+    let mut data = samples(n, 0.0);
     for (k, s) in data.iter_mut().enumerate() {
         s.p += DVec2::new(((k * 7919) % 13) as f64 * 0.01 - 0.06, ((k * 104729) % 11) as f64 * 0.01 - 0.05);
     }
+    data
+}
+
+#[test]
+fn predictive_sigma_grows_away_from_the_data() {
+    let data = jittered_samples(600);
     let basis = Basis::new(4, 2, TimeScaling::covering(data.iter().map(|s| s.t)));
     let fit = batch::fit(&basis, &data, None).unwrap();
     let inside = fit.predictive_sigma(200.0, 0.3);
@@ -343,10 +349,7 @@ fn the_online_sigma_band_widens_where_the_ridge_fills_in() {
 /// each against the point-by-point σ √(hᵀP⁻¹h) and against a fit that kept nothing.
 #[test]
 fn the_band_kept_for_one_time_is_not_used_at_another() {
-    let mut data = samples(600, 0.0);
-    for (k, s) in data.iter_mut().enumerate() {
-        s.p += DVec2::new(((k * 7919) % 13) as f64 * 0.01 - 0.06, ((k * 104729) % 11) as f64 * 0.01 - 0.05);
-    }
+    let data = jittered_samples(600);
     let basis = Basis::new(4, 2, TimeScaling::covering(data.iter().map(|s| s.t)));
     // Solved as the fleet solves it, from the information pair's Cholesky factor.
     let mut window = RobotWindow::new(600, 1.0, basis);
