@@ -397,11 +397,7 @@ impl MotionSums {
     /// Add (`sign` 1) or take out (−1) the fit made at tick `at`.
     fn add(&mut self, at: usize, b: &[[f64; 2]], horizon: usize, sign: f64) {
         let row = MotionDesign::row(self.omega, lag(at, self.tick, horizon));
-        for (g, ra) in self.gram.iter_mut().zip(row) {
-            for (gab, rb) in g.iter_mut().zip(row) {
-                *gab += sign * ra * rb;
-            }
-        }
+        add_outer(&mut self.gram, &row, sign);
         for (pair, coefficient) in self.rhs.chunks_exact_mut(2).zip(b) {
             for (r, y) in pair.iter_mut().zip(coefficient) {
                 for (ra, rowa) in r.iter_mut().zip(row) {
@@ -443,7 +439,17 @@ impl MotionSums {
     }
 }
 
-/// u of the fit made at tick `at`, seen from `tick`: (at − tick) / horizon ≤ 0.
+/// gram += `weight` row rowᵀ.
+fn add_outer(gram: &mut [[f64; 4]; 4], row: &[f64; 4], weight: f64) {
+    for (g, ra) in gram.iter_mut().zip(row) {
+        for (gab, rb) in g.iter_mut().zip(row) {
+            *gab += weight * ra * rb;
+        }
+    }
+}
+
+/// u of the fit made at tick `at`, seen from `tick`: (at − tick) / horizon, ≤ 0
+/// for a fit made before it.
 fn lag(at: usize, tick: usize, horizon: usize) -> f64 {
     (at as f64 - tick as f64) / horizon as f64
 }
@@ -477,11 +483,7 @@ impl MotionDesign {
         let rows: Vec<[f64; 4]> = u.iter().map(|&u| Self::row(omega, u)).collect();
         let mut gram = [[0.0; 4]; 4];
         for r in &rows {
-            for (g, ra) in gram.iter_mut().zip(r) {
-                for (gab, rb) in g.iter_mut().zip(r) {
-                    *gab += ra * rb;
-                }
-            }
+            add_outer(&mut gram, r, 1.0);
         }
         Some((Self::from_gram(omega, &gram)?, rows))
     }

@@ -124,17 +124,16 @@ fn small_sin_cos(a: f64) -> (f64, f64) {
 mod tests {
     use super::*;
 
+    /// The cells of `scenarios/advected-dye.toml`.
+    fn shipped_cells() -> CellularFlow {
+        CellularFlow { cell_size: 80.0, strength: 0.12, modulation: 0.12, period: 400.0, origin: DVec2::ZERO }
+    }
+
     /// A step of `rk4_all` against the same motion integrated in a thousand
     /// midpoint steps of `velocity`: fourth order at the contour's step.
     #[test]
     fn rk4_step_follows_the_flow() {
-        let f = CellularFlow {
-            cell_size: 80.0,
-            strength: 0.12,
-            modulation: 0.12,
-            period: 400.0,
-            origin: DVec2::ZERO,
-        };
+        let f = shipped_cells();
         let (t0, h) = (37.0, 0.25);
         let starts = [DVec2::new(52.0, 46.0), DVec2::new(10.0, 70.0), DVec2::new(79.0, 3.0)];
         let mut stepped = starts;
@@ -156,13 +155,7 @@ mod tests {
     /// cells so small and fast that the stages turn past [`SMALL_ANGLE`].
     #[test]
     fn rk4_by_turned_phases_matches_the_direct_step() {
-        let shipped = CellularFlow {
-            cell_size: 80.0,
-            strength: 0.12,
-            modulation: 0.12,
-            period: 400.0,
-            origin: DVec2::ZERO,
-        };
+        let shipped = shipped_cells();
         let fast = CellularFlow {
             cell_size: 2.0,
             strength: 3.0,

@@ -350,18 +350,8 @@ impl CooperativeSampler {
         }
         self.total_length = members.iter().map(|&i| self.robots[i].length).sum();
         new_points.retain(|i| !away_before.contains(i));
-        // The leader is the last member that is not away and whose path carries s;
-        // the token starts after it. One back from away carries none until the token
-        // has placed it: made leader, its s could come only from robot 0's cut, which
-        // lies on another returning robot's unlabelled path, and nothing was labelled
-        // again (advected-dye, 4 boats, seed 8: no estimate from 766 s to the end).
-        let leader_among = |labelled_only: bool| {
-            members.iter().rposition(|&i| {
-                let r = &self.robots[i];
-                !r.away && (!labelled_only || r.path.back().is_some_and(|p| p.s.is_finite()))
-            })
-        };
-        let Some(k) = leader_among(true).or_else(|| leader_among(false)) else {
+        // The token starts after the leader.
+        let Some(k) = self.leader(&members) else {
             return Vec::new();
         };
         let order: Vec<usize> = members[k + 1..].iter().chain(&members[..=k]).copied().collect();
@@ -376,6 +366,22 @@ impl CooperativeSampler {
             }
         }
         self.label_from_leader(now, &order, &new_points, ring)
+    }
+
+    /// Where in `members` the label token's leader is: the last member that is not
+    /// away and whose path carries s, or failing that the last one not away. One
+    /// back from away carries none until the token has placed it: made leader, its
+    /// s could come only from robot 0's cut, which lies on another returning robot's
+    /// unlabelled path, and nothing was labelled again (advected-dye, 4 boats, seed
+    /// 8: no estimate from 766 s to the end).
+    fn leader(&self, members: &[usize]) -> Option<usize> {
+        let last_among = |labelled_only: bool| {
+            members.iter().rposition(|&i| {
+                let r = &self.robots[i];
+                !r.away && (!labelled_only || r.path.back().is_some_and(|p| p.s.is_finite()))
+            })
+        };
+        last_among(true).or_else(|| last_among(false))
     }
 
     /// After enclosure: members quiet for longer than `max_gap` leave the piecewise

@@ -8,7 +8,7 @@ use super::estimate::EstimationStage;
 use super::fleet::Fleet;
 use super::sample_truth::SampleErrors;
 use crate::estimation::dynamics::Method;
-use crate::geometry::{ArcLengths, DVec2, perimeter};
+use crate::geometry::{ArcLengths, DVec2};
 use crate::metrics::{RunningStats, TrueRegion};
 
 /// One tick of metrics.
@@ -333,18 +333,17 @@ fn mean(values: impl ExactSizeIterator<Item = f64>) -> f64 {
     values.sum::<f64>() / n as f64
 }
 
-/// Per boat, |distance| to the true boundary (`None` for boats out of the water).
-/// Brute force: a few boats against one polygon is cheaper than building a BVH.
-pub fn boat_distances(fleet: &Fleet, active: &[bool], truth: &[DVec2]) -> Vec<Option<f64>> {
-    // The nearest edge by runs of edges, skipping those whose box is farther: the
-    // same distance as a scan of every edge (a twentieth of a 9-robot run).
-    let outline = ArcLengths::new(truth);
+/// Per boat, |distance| to the true boundary's `outline` (`None` for boats out of
+/// the water): its nearest edge found by runs of edges, skipping the runs whose
+/// box is farther, the same distance as a scan of every edge (which was a
+/// twentieth of a 9-robot run).
+pub fn boat_distances(fleet: &Fleet, active: &[bool], outline: &ArcLengths) -> Vec<Option<f64>> {
     (0..active.len()).map(|i| active[i].then(|| outline.fraction(fleet.state(i).position).1)).collect()
 }
 
-/// The boats more than half the perimeter from the boundary, with their distances:
-/// they have lost it.
-pub fn lost_boats(distances: &[Option<f64>], truth: &[DVec2]) -> Vec<(usize, f64)> {
-    let limit = 0.5 * perimeter(truth);
+/// The boats more than half the boundary's `perimeter` from it, with their
+/// distances: they have lost it.
+pub fn lost_boats(distances: &[Option<f64>], perimeter: f64) -> Vec<(usize, f64)> {
+    let limit = 0.5 * perimeter;
     distances.iter().enumerate().filter_map(|(i, d)| d.filter(|&d| d > limit).map(|d| (i, d))).collect()
 }

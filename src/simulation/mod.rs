@@ -46,7 +46,7 @@ use crate::control::avoidance::Avoidance;
 use crate::control::spacing::SpacingLaw;
 use crate::estimation::Sample;
 use crate::field::{self, BoundaryField};
-use crate::geometry::DVec2;
+use crate::geometry::{ArcLengths, DVec2};
 use crate::metrics::distribution_errors;
 use crate::sampling::CooperativeSampler;
 use crate::scenario::{LostBoat, Mode, Scenario};
@@ -377,8 +377,9 @@ impl Simulation {
         let start = Instant::now();
         self.make_boundary_now();
         let (_, truth) = self.next_boundary.take().expect("just made");
-        let mut distances = measure::boat_distances(&self.fleet, &self.active, &truth);
-        for (robot, distance) in measure::lost_boats(&distances, &truth) {
+        let outline = ArcLengths::new(&truth);
+        let mut distances = measure::boat_distances(&self.fleet, &self.active, &outline);
+        for (robot, distance) in measure::lost_boats(&distances, outline.perimeter()) {
             let others = self.active.iter().filter(|&&a| a).count() - 1;
             if self.scenario.fleet.lost_boat == LostBoat::EndRun || others == 0 {
                 return Err(RunError::BoatLost { robot, t, distance });
