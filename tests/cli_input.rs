@@ -216,6 +216,13 @@ fn run_set_changes_a_key_and_checks_it_as_the_file_would() {
     let err = String::from_utf8_lossy(&out.stderr).to_string();
     assert_one_clear_line(&err, &path, "estimator.forecast_model");
     assert!(err.contains("set [sensing] current_noise"), "{err}");
+    // The oscillating time terms bend the quadratic: no other degree has them.
+    let err = String::from_utf8_lossy(
+        &bin().arg("run").arg(&boats).args(["--set", "estimator.poly=3", "--quiet"]).output().unwrap().stderr,
+    )
+    .to_string();
+    assert_one_clear_line(&err, &boats, "estimator.time_basis");
+    assert!(err.contains("needs poly = 2 (got poly = 3"), "{err}");
     // Arc-length labels with nothing relabelled, and without the scatter that gates them.
     let out = run("estimator.relabel_to=arc-length");
     let err = String::from_utf8_lossy(&out.stderr).to_string();

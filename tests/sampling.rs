@@ -6,7 +6,9 @@ mod common;
 use boundary_fleet::field::{AnalyticPaperField, BoundaryField};
 use boundary_fleet::geometry::{DVec2, nearest_edge};
 use boundary_fleet::runner::{self, RunOptions};
-use boundary_fleet::scenario::{BoundaryVelocity, LabelSource, Mode, RelabelTarget, SamplingMode, Scenario};
+use boundary_fleet::scenario::{
+    BoundaryVelocity, LabelSource, Mode, RelabelTarget, SamplingMode, Scenario, TimeBasis,
+};
 use boundary_fleet::simulation::Simulation;
 
 fn mean(s: &boundary_fleet::metrics::stats::StatsSummary) -> f64 {
@@ -124,7 +126,7 @@ fn a_dye_patch_a_third_the_size_is_estimated() {
 #[test]
 fn shipped_physics_scenarios_keep_their_accuracy() {
     // Measured: recorded-dye 1.88 % against the baseline's 16.3 %; paper-analytic-boats
-    // 8.04 % against 12.4 % (0.65; goal 0.5, under the floor its fleet's mean GPS bias
+    // 6.85 % against 12.6 % (0.543; goal 0.5, near the floor its fleet's mean GPS bias
     // sets: README); advected-dye in `relabelling_cuts_the_advected_patchs_error`.
     let rec = run_summary(&common::scenario("recorded-dye"));
     assert!(
@@ -135,9 +137,9 @@ fn shipped_physics_scenarios_keep_their_accuracy() {
     );
     assert!(mean(&rec.delta) < 0.025, "{:?}", rec.delta);
     let pab = run_summary(&common::scenario("paper-analytic-boats"));
-    assert!(mean(&pab.delta) < 0.085, "{:?}", pab.delta);
+    assert!(mean(&pab.delta) < 0.075, "{:?}", pab.delta);
     assert!(
-        mean(&pab.delta) < 0.7 * mean(&pab.baseline_delta),
+        mean(&pab.delta) < 0.6 * mean(&pab.baseline_delta),
         "{:?} vs {:?}",
         pab.delta,
         pab.baseline_delta
@@ -272,7 +274,39 @@ fn with_every_source_switched_off_physics_boats_match_kinematic_robots() {
     kinematic.sampling.mode = SamplingMode::Clock;
     let p = run_summary(&physics);
     let k = run_summary(&kinematic);
-    // Measured: 3.02 % against the kinematic robots' 2.93 % (the shipped boats: 8.04 %).
+    // Measured: 1.55 % against the kinematic robots' 1.47 % (the shipped boats: 6.85 %),
+    // both with the oscillating time terms; 3.02 and 2.93 % with the polynomial.
     // What is left is the method's on this boundary: its 200-s window against its motion.
     assert!(mean(&p.delta) < 1.1 * mean(&k.delta), "physics {:?}, kinematic {:?}", p.delta, k.delta);
+}
+
+#[test]
+fn time_terms_that_learn_the_breathing_cut_paper_analytic_boats_error() {
+    // The boundary breathes with ω = 0.03 × time_scale 0.5 (AnalyticPaperField).
+    let true_period = std::f64::consts::TAU / 0.015;
+    let shipped = common::scenario("paper-analytic-boats");
+    assert_eq!(shipped.estimator.time_basis, TimeBasis::Oscillation);
+    let mut polynomial = shipped.clone();
+    polynomial.estimator.time_basis = TimeBasis::Polynomial;
+    let out = runner::run(&shipped, &RunOptions::default()).unwrap();
+    let (on, off) = (&out.summary, run_summary(&polynomial));
+    // Measured: 6.85 / 13.8 % against 8.05 / 14.4 % (baselines 12.6 %).
+    assert!(mean(&on.delta) < 0.9 * mean(&off.delta), "{:?} against {:?}", on.delta, off.delta);
+    let period = on.oscillation_period_s.expect("a period learned");
+    assert!((period - true_period).abs() < 0.1 * true_period, "learned {period} s");
+    assert_eq!(off.oscillation_period_s, None);
+    let changes: Vec<f64> =
+        out.events.iter().filter(|e| e.text.starts_with("time terms oscillate")).map(|e| e.t).collect();
+    // A window span (200 s) of full-model fits first: from 214 s.
+    assert!(changes.first().is_some_and(|t| (414.0..450.0).contains(t)), "{changes:?}");
+    // With every source of error off, the method's own error on this boundary halves
+    // (1.55 against 3.02 %): the quadratic was what could not follow the breathing.
+    let clean = run_summary(&every_source_off(shipped));
+    let clean_polynomial = run_summary(&every_source_off(polynomial));
+    assert!(
+        mean(&clean.delta) < 0.6 * mean(&clean_polynomial.delta),
+        "{:?} against {:?}",
+        clean.delta,
+        clean_polynomial.delta
+    );
 }

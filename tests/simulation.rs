@@ -7,7 +7,7 @@ use std::sync::{Arc, Mutex};
 
 use boundary_fleet::metrics::stats::StatsSummary;
 use boundary_fleet::runner::{self, RunOptions};
-use boundary_fleet::scenario::ForecastModel;
+use boundary_fleet::scenario::{ForecastModel, TimeBasis};
 use boundary_fleet::simulation::{Event, Observer, RunError, RunOutput, Simulation, Summary};
 
 /// Relative agreement asked of pinned figures: they were printed with full precision.
@@ -73,6 +73,7 @@ fn assert_pinned(s: &Summary, p: &Pinned) {
 fn with_paper_model(name: &str) -> boundary_fleet::scenario::Scenario {
     let mut s = common::scenario(name);
     s.estimator.forecast_model = ForecastModel::Polynomial;
+    s.estimator.time_basis = TimeBasis::Polynomial;
     s
 }
 

@@ -6,6 +6,12 @@
 //! the same polynomials as {1, t, …, tᴺ}, the fitted curve does not depend on the
 //! choice — only the coefficients do. Index order is that of the Kronecker
 //! product: h[a(2M+1) + b] = f_a g_b.
+//!
+//! With an oscillation of frequency ω (`[estimator] time_basis = "oscillation"`,
+//! N = 2) the time terms are instead f(t) = [1, sin ωu / ωT, 2(1 − cos ωu) / (ωT)²]
+//! with u = t − t_ref and T = t_scale: the same span as [1, sin ωt, cos ωt], and,
+//! as ω → 0, exactly [1, τ, τ²]. So the oscillation is the quadratic bent to follow
+//! a boundary that breathes, and it is as well conditioned.
 
 use std::collections::HashMap;
 use std::f64::consts::TAU;
@@ -52,11 +58,19 @@ pub struct Basis {
     /// Polynomial degree N.
     pub poly: usize,
     pub time: TimeScaling,
+    /// ω of the time terms' oscillation, rad/s; `None`: the paper's polynomial.
+    pub oscillation: Option<f64>,
 }
 
 impl Basis {
     pub fn new(fourier: usize, poly: usize, time: TimeScaling) -> Self {
-        Self { fourier, poly, time }
+        Self { fourier, poly, time, oscillation: None }
+    }
+
+    /// The same basis with its time terms oscillating at `omega` rad/s
+    /// (`None`: the polynomial). Only N = 2 has an oscillation.
+    pub fn with_oscillation(self, omega: Option<f64>) -> Self {
+        Self { oscillation: omega.filter(|_| self.poly == 2), ..self }
     }
 
     /// Length of g(s): 2M + 1.
@@ -112,6 +126,17 @@ impl Basis {
 
     /// f(t) into `out` (length N+1).
     pub fn poly_terms(&self, t: f64, out: &mut [f64]) {
+        if let Some(omega) = self.oscillation {
+            let u = t - self.time.t_ref;
+            let wt = omega * self.time.t_scale;
+            let half = (0.5 * omega * u).sin();
+            let terms = [1.0, (omega * u).sin() / wt, 4.0 * half * half / (wt * wt)];
+            // A lowered degree (early fits) keeps the leading terms.
+            for (o, v) in out.iter_mut().take(self.poly + 1).zip(terms) {
+                *o = v;
+            }
+            return;
+        }
         let tau = self.time.tau(t);
         let mut x = 1.0;
         for o in out.iter_mut().take(self.poly + 1) {
@@ -177,6 +202,38 @@ mod tests {
         for (a, b) in got.iter().zip(&want) {
             assert!((a - b).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn the_oscillation_spans_sin_and_cos_and_tends_to_the_quadratic() {
+        let time = TimeScaling { t_ref: 400.0, t_scale: 100.0 };
+        let (m, omega) = (2, 0.015);
+        let b = Basis::new(m, 2, time).with_oscillation(Some(omega));
+        // γ = a + c sin ωt + d cos ωt is in the span: solve for the three weights at
+        // three times, then check a fourth.
+        let target = |t: f64| 3.0 + 2.0 * (omega * t).sin() - 1.5 * (omega * t).cos();
+        let f = |t: f64| {
+            let mut f = [0.0; 3];
+            b.poly_terms(t, &mut f);
+            nalgebra::Vector3::from(f)
+        };
+        let ts = [310.0, 420.0, 505.0];
+        let a =
+            nalgebra::Matrix3::from_rows(&[f(ts[0]).transpose(), f(ts[1]).transpose(), f(ts[2]).transpose()]);
+        let w = a.lu().solve(&nalgebra::Vector3::new(target(ts[0]), target(ts[1]), target(ts[2]))).unwrap();
+        for t in [350.0, 480.0, 560.0] {
+            assert!((f(t).dot(&w) - target(t)).abs() < 1e-9, "t = {t}");
+        }
+        // As ω → 0 the terms are [1, τ, τ²].
+        let slow = Basis::new(m, 2, time).with_oscillation(Some(1e-7));
+        let (mut got, mut want) = ([0.0; 3], [0.0; 3]);
+        slow.poly_terms(470.0, &mut got);
+        Basis::new(m, 2, time).poly_terms(470.0, &mut want);
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() < 1e-9, "{got:?} against {want:?}");
+        }
+        // Other degrees have no oscillation.
+        assert_eq!(Basis::new(m, 1, time).with_oscillation(Some(omega)).oscillation, None);
     }
 
     #[test]

@@ -331,9 +331,7 @@ impl CoefficientDynamics {
             return None;
         }
         if self.omega.is_none() || self.since_search >= SEARCH_EVERY {
-            let stride = self.history.len().div_ceil(SEARCH_POINTS);
-            let sparse = MotionSamples::new(&self.history, tick, self.horizon_ticks, stride);
-            self.omega = Some(sparse.best_omega((tick - first) as f64 / self.horizon_ticks as f64));
+            self.omega = Some(oscillation_frequency(&self.history, tick, self.horizon_ticks).map(|(w, _)| w));
             self.since_search = 0;
             // Made anew, so that the sliding sums' rounding lasts a search at most.
             self.sums = None;
@@ -359,6 +357,22 @@ impl CoefficientDynamics {
         }
         Some((pairs(&forecast), pairs(&near_values)))
     }
+}
+
+/// The frequency, per `unit` ticks, of the one oscillation that every coefficient
+/// of the `history` of fits (in standard phase, oldest first) shares best on top of
+/// a trend, seen from `tick`, and the share of the trend's residual it leaves;
+/// `None` when the trend alone predicts as well (see [`MotionSamples::best_omega`]).
+/// Periods from two units to twice the history.
+pub fn oscillation_frequency(
+    history: &VecDeque<(usize, Coefficients)>,
+    tick: usize,
+    unit: usize,
+) -> Option<(f64, f64)> {
+    let first = history.front()?.0;
+    let stride = history.len().div_ceil(SEARCH_POINTS);
+    let sparse = MotionSamples::new(history, tick, unit, stride);
+    sparse.best_omega((tick - first) as f64 / unit as f64)
 }
 
 /// Σᵢ rowᵢ rowᵢᵀ and Σᵢ rowᵢ yᵢ of every series (term, coordinate) over the
@@ -576,20 +590,24 @@ impl MotionSamples {
     /// The ω (per horizon) with the least pooled residual over a history of `span`
     /// horizons, or `None` (the trend alone) when that predicts as well once the
     /// extra terms are paid for, by the final prediction error rss (n + k)/(n − k).
-    fn best_omega(&self, span: f64) -> Option<f64> {
+    /// With it, the share of the trend's residual sum of squares the oscillation leaves.
+    fn best_omega(&self, span: f64) -> Option<(f64, f64)> {
         let (lo, hi) = (std::f64::consts::PI / span, std::f64::consts::PI);
         let n = self.u.len() as f64;
         let fpe = |(rss, k): (f64, usize)| {
             let k = k as f64;
             if n > k { rss * (n + k) / (n - k) } else { f64::INFINITY }
         };
-        let trend = self.residual(None).map_or(f64::INFINITY, fpe);
-        (0..OMEGA_GRID)
+        let trend = self.residual(None);
+        let trend_fpe = trend.map_or(f64::INFINITY, fpe);
+        let (omega, rss) = (0..OMEGA_GRID)
             .map(|i| lo * (hi / lo).powf(i as f64 / (OMEGA_GRID - 1) as f64))
-            .filter_map(|w| self.residual(Some(w)).map(|f| (w, fpe(f))))
-            .filter(|(_, e)| *e < trend)
+            .filter_map(|w| self.residual(Some(w)).map(|f| (w, fpe(f), f.0)))
+            .filter(|(_, e, _)| *e < trend_fpe)
             .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(w, _)| w)
+            .map(|(w, _, rss)| (w, rss))?;
+        let share = trend.map_or(0.0, |(all, _)| if all > 0.0 { rss / all } else { 0.0 });
+        Some((omega, share))
     }
 
     /// The pooled weighted residual sum of squares of every series fitted on

@@ -46,6 +46,19 @@ impl FleetEstimator {
         self.windows[robot].push(s);
     }
 
+    /// Oscillate the time terms at `omega` rad/s (`None`: the polynomial), every
+    /// window's pair rebuilt from its samples in the new basis. The fleet learns ω
+    /// from its fits (`estimation::oscillation`); one number, it rides on the token.
+    pub fn set_oscillation(&mut self, omega: Option<f64>) {
+        let basis = self.basis.with_oscillation(omega);
+        if basis != self.basis {
+            self.basis = basis;
+            for w in &mut self.windows {
+                w.rebase(self.basis);
+            }
+        }
+    }
+
     /// Re-centre time at the epoch containing `t`, if it changed.
     fn follow_clock(&mut self, t: f64) {
         let epoch = 0.5 * self.span;

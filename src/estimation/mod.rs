@@ -8,6 +8,8 @@
 //! - `fusion`: the ring protocol of Sec. 5.4 that sums the windows;
 //! - `curve`: a solved fit, evaluated at any t with its predictive σ;
 //! - `relabel`: the ring's labels pulled part of the way towards the estimate;
+//! - `oscillation`: the frequency of a breathing boundary, learned from the fits,
+//!   for the fit's time terms;
 //! - `dynamics`: forecasting by the learned motion of the curve's coefficients;
 //! - `kalman`: a Kalman filter of the coefficients, a forecast candidate of `dynamics`;
 //! - `flow`: the water current along the boundary, and the forecast it carries;
@@ -25,6 +27,7 @@ pub mod fusion;
 pub mod gps_bias;
 pub mod information;
 pub mod kalman;
+pub mod oscillation;
 pub mod pass;
 pub mod relabel;
 pub mod rls;

@@ -25,6 +25,17 @@ pub enum ForecastModel {
     Advect,
 }
 
+/// The fit's time terms f(t) (`estimation::basis`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TimeBasis {
+    /// The paper's polynomial of degree N.
+    Polynomial,
+    /// N = 2 bent into an oscillation whose frequency the fleet learns from its
+    /// fits (`estimation::oscillation`); the polynomial until it has one.
+    Oscillation,
+}
+
 /// Where `relabel` pulls each new sample's s (`estimation::relabel`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -50,6 +61,9 @@ pub struct EstimatorConfig {
     /// each robot keeps ⌈k / robots⌉ of its own).
     #[serde(default = "default_window")]
     pub window: i64,
+    /// The time terms: the paper's polynomial unless set.
+    #[serde(default = "default_time_basis")]
+    pub time_basis: TimeBasis,
     /// Forgetting factor λ in (0, 1]; 1 = plain sliding window.
     #[serde(default = "one")]
     pub forgetting: f64,
@@ -93,6 +107,9 @@ fn default_poly() -> i64 {
 fn default_window() -> i64 {
     399
 }
+fn default_time_basis() -> TimeBasis {
+    TimeBasis::Polynomial
+}
 fn default_forecast_model() -> ForecastModel {
     ForecastModel::Polynomial
 }
@@ -115,6 +132,7 @@ impl Default for EstimatorConfig {
             fourier: default_fourier(),
             poly: default_poly(),
             window: default_window(),
+            time_basis: default_time_basis(),
             forgetting: 1.0,
             forecast: default_forecast(),
             forecast_model: default_forecast_model(),
@@ -134,6 +152,16 @@ impl EstimatorConfig {
         check_count("fourier", self.fourier, 0, 64)?;
         check_count("poly", self.poly, 0, 6)?;
         check_count("window", self.window, 1, 100_000)?;
+        if self.time_basis == TimeBasis::Oscillation && self.poly != 2 {
+            return Err(InputError::arg(
+                "time_basis",
+                format!(
+                    "\"oscillation\" bends the quadratic in time, so it needs poly = 2 (got poly = {}; \
+                     allowed with other degrees: \"polynomial\")",
+                    self.poly
+                ),
+            ));
+        }
         if !(self.forgetting > 0.0 && self.forgetting <= 1.0) {
             return Err(InputError::arg(
                 "forgetting",

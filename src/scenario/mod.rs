@@ -27,7 +27,7 @@ use crate::error::{InputError, InputResult, check_range};
 
 pub use boat::BoatConfig;
 pub use boundary::BoundaryConfig;
-pub use estimator::{EstimatorConfig, ForecastModel, RelabelTarget};
+pub use estimator::{EstimatorConfig, ForecastModel, RelabelTarget, TimeBasis};
 pub use faults::{CurrentFault, DropoutFault, FaultsConfig, GpsOutageFault, Side, ThrusterStuckFault};
 pub use fleet::{FleetConfig, LostBoat, Mode, StartConfig, StartKind};
 pub use network::{LinkOutage, NetworkConfig, WireFormat};

@@ -30,12 +30,13 @@ use crate::estimation::flow::{FlowField, FlowReading, FlowWindow, Frame};
 use crate::estimation::fusion::{FleetEstimator, FusedPair};
 use crate::estimation::gps_bias::RelativeBias;
 use crate::estimation::kalman::{CoefficientFilter, Motion};
+use crate::estimation::oscillation::OscillationLearner;
 use crate::estimation::pass::FusionPass;
 use crate::estimation::relabel::Relabel;
 use crate::estimation::{CurveFit, Sample};
 use crate::geometry::{ArcLengths, DVec2, wrap_loop};
 use crate::metrics::delta;
-use crate::scenario::{ForecastModel, RelabelTarget, Scenario, WireFormat};
+use crate::scenario::{ForecastModel, RelabelTarget, Scenario, TimeBasis, WireFormat};
 
 /// Points at which the band (and the forecast's) is evaluated, drawn and scored.
 pub const BAND_POINTS: usize = 160;
@@ -160,6 +161,10 @@ pub struct EstimationStage {
     /// This tick's fit was withheld: the widest σ of its band, m.
     withheld: Option<f64>,
     dynamics: Option<CoefficientDynamics>,
+    /// The frequency of the time terms, learned from the fits (`time_basis =
+    /// "oscillation"`), and the ω this tick changed them to, if it did.
+    oscillation: Option<OscillationLearner>,
+    oscillation_changed: Option<Option<f64>>,
     bias: Option<RelativeBias>,
     /// The ring's labels pulled towards the estimate (`[estimator] relabel`).
     relabel: Option<Relabel>,
@@ -221,6 +226,9 @@ impl EstimationStage {
                 )
             }
         };
+        let window_span = per_robot as f64 * s.sample_period;
+        let oscillation = (e.time_basis == TimeBasis::Oscillation)
+            .then(|| OscillationLearner::new(window_span, tick_period));
         let bias = e.relative_gps_bias.then(|| RelativeBias::new(s.robots(), per_robot));
         let relabel = (e.relabel > 0.0).then(|| Relabel::new(e.relabel));
         Self {
@@ -233,13 +241,15 @@ impl EstimationStage {
             lost_passes: 0,
             withheld: None,
             dynamics,
+            oscillation,
+            oscillation_changed: None,
             bias,
             relabel,
             arc_length_below: e.arc_length_max_scatter.filter(|_| e.relabel_to == RelabelTarget::ArcLength),
             points: e.points as usize,
             horizon: horizon_ticks as f64 * tick_period,
             samples_per_metre: 1.0 / (s.fleet.speed * s.sample_period),
-            window_span: per_robot as f64 * s.sample_period,
+            window_span,
             window: e.window as usize,
             current: None,
             baseline: None,
@@ -315,6 +325,7 @@ impl EstimationStage {
     ) {
         self.current = None;
         self.withheld = None;
+        self.oscillation_changed = None;
         let members = ring.members();
         if let (Some(perimeter), false) = (perimeter, members.is_empty()) {
             let requester = members[tick % members.len()];
@@ -324,6 +335,20 @@ impl EstimationStage {
             self.current = self.fit(t, ring);
             if let (Some(b), Some(e)) = (&mut self.bias, &self.current) {
                 b.update(&e.fit, ring.members());
+            }
+            // The early fits of lowered degree lag the boundary, and their motion
+            // reads as a shorter period (230 s against 419 s on paper-analytic-boats).
+            let full = self.current.as_ref().filter(|e| e.full_model);
+            if let (Some(learner), Some(e)) = (&mut self.oscillation, full) {
+                if let Some(omega) = learner.observe(tick, &e.fit.coefficients_at(e.at)) {
+                    // The windows' pairs are rebuilt in the new terms; the fits
+                    // after it jump a little, which the learned motion must not learn.
+                    self.estimator.set_oscillation(omega);
+                    self.oscillation_changed = Some(omega);
+                    if let Some(d) = &mut self.dynamics {
+                        d.restart();
+                    }
+                }
             }
         }
         // The flow the newest pass brought home, fitted whether or not this tick's
@@ -546,6 +571,17 @@ impl EstimationStage {
     /// If this tick's fit was withheld for its band, the band's widest σ, m.
     pub fn withheld(&self) -> Option<f64> {
         self.withheld
+    }
+
+    /// The ω, rad/s, this tick oscillated the time terms at (`Some(None)`: back to
+    /// the polynomial), if it changed them.
+    pub fn oscillation_changed(&self) -> Option<Option<f64>> {
+        self.oscillation_changed
+    }
+
+    /// The ω the time terms oscillate at now, rad/s.
+    pub fn oscillation(&self) -> Option<f64> {
+        self.oscillation.as_ref().and_then(OscillationLearner::omega)
     }
 
     /// Of the degrees 0..=`highest`, the fit whose band at t is narrowest on average:

@@ -471,6 +471,19 @@ impl Simulation {
             let text = format!("first estimate at t = {t:.1} s (time degree {})", e.degree);
             self.events.push(Event::info(t, text));
         }
+        match self.estimation.oscillation_changed() {
+            Some(Some(omega)) => {
+                let text = format!(
+                    "time terms oscillate with a period of {:.0} s, learned from the fits",
+                    std::f64::consts::TAU / omega
+                );
+                self.events.push(Event::info(t, text));
+            }
+            Some(None) => self
+                .events
+                .push(Event::info(t, "time terms back to the polynomial: no breathing seen".into())),
+            None => {}
+        }
         if let (None, Some(_)) = (full, self.metrics.full_model_at()) {
             let n = self.scenario.estimator.poly;
             self.events
@@ -787,6 +800,7 @@ impl Simulation {
             forecast_band_coverage: stats.forecast_band_coverage.summary(),
             first_estimate_at_s: self.metrics.first_estimate_at(),
             full_model_at_s: self.metrics.full_model_at(),
+            oscillation_period_s: self.estimation.oscillation().map(|w| std::f64::consts::TAU / w),
             forecast_model: format!("{:?}", s.estimator.forecast_model).to_lowercase(),
             forecast_methods: stats.forecast_method_shares(),
             tracking_error_m: stats.tracking_error.summary(),

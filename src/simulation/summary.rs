@@ -56,6 +56,9 @@ pub struct Summary {
     /// When the first estimate was made, and when the full model took over.
     pub first_estimate_at_s: Option<f64>,
     pub full_model_at_s: Option<f64>,
+    /// The period the fit's time terms oscillate with at the end (`time_basis =
+    /// "oscillation"`), s; `None` while they are the polynomial.
+    pub oscillation_period_s: Option<f64>,
     /// `[estimator] forecast_model`.
     pub forecast_model: String,
     /// Share of the scored forecasts each method made ("persistence", "motion",
@@ -138,6 +141,9 @@ impl Summary {
             at(self.first_estimate_at_s),
             at(self.full_model_at_s)
         ));
+        if let Some(period) = self.oscillation_period_s {
+            out.push_str(&format!("  time terms       oscillate, period {period:.0} s (learned)\n"));
+        }
         out.push_str(&format!("  delta            {}\n", f(&self.delta, 100.0, "%")));
         out.push_str(&format!("  early delta      {}\n", f(&self.early_delta, 100.0, "%")));
         out.push_str(&format!(
