@@ -38,6 +38,10 @@ impl FleetEstimator {
         &self.basis
     }
 
+    pub fn robots(&self) -> usize {
+        self.windows.len()
+    }
+
     pub fn window(&self, robot: usize) -> &RobotWindow {
         &self.windows[robot]
     }
@@ -57,6 +61,25 @@ impl FleetEstimator {
                 w.rebase(self.basis);
             }
         }
+    }
+
+    /// The same estimator with empty windows (the rival time terms' windows).
+    pub fn empty_like(&self) -> Self {
+        let w = &self.windows[0];
+        let windows =
+            (0..self.windows.len()).map(|_| RobotWindow::new(w.capacity(), w.lambda(), self.basis)).collect();
+        Self { windows, basis: self.basis, span: self.span }
+    }
+
+    /// The full model's fit at `t` from `members`' windows summed directly (an
+    /// ideal pass: the rival time terms' pairs would ride on the fusion token).
+    pub fn pooled_fit(&mut self, t: f64, members: &[usize]) -> Result<CurveFit, FitError> {
+        self.follow_clock(t);
+        let mut info = Information::zeros(self.basis.dim());
+        for &r in members {
+            info.accumulate(self.windows[r].information());
+        }
+        info.solve(&self.basis)
     }
 
     /// Re-centre time at the epoch containing `t`, if it changed.

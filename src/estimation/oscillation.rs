@@ -12,21 +12,34 @@
 //! the trend wins, the time terms stay the paper's polynomial. The caller gives it
 //! the full model's fits only: the early fits of lowered degree lag the boundary.
 //!
-//! On `paper-analytic-boats` (seeds 0–5) δ mean falls by 0.7–1.6 points, 8.05 →
-//! 6.85 % on the shipped seed (README, "The time terms").
-//!
 //! ω is one number for the whole fleet, like the time scaling, so the windows'
 //! pairs still sum; it would ride on the fusion token.
+//!
+//! A period seen over less than a period of history can be wrong, and a boundary
+//! that does not breathe can still show one (a growing or stretching patch). So the
+//! oscillation does not replace the polynomial on the search's word alone: the two
+//! time terms are both kept, over the same samples ([`RivalTerms`]), and each new
+//! sample is first scored against both fits, as they stood before it came. The
+//! estimate changes to the rival's terms once the rival has predicted the samples
+//! since it started plainly better (a paired test, [`LEAD_Z`]); then the other
+//! terms become the rival, and the scoring starts again.
+//!
+//! On `paper-analytic-boats` (seeds 0–5) δ mean falls by 0.4–1.1 points, 8.05 →
+//! 6.99 % on the shipped seed; the shipped scenarios that do not breathe keep the
+//! polynomial throughout (README, "The time terms").
 
 use std::collections::VecDeque;
 
 use super::dynamics::{self, Coefficients, in_standard_phase};
+use super::fusion::FleetEstimator;
+use super::{CurveFit, Sample};
 
 /// History of fits searched, in window spans.
 pub const HISTORY_SPANS: f64 = 3.0;
 /// Least history before the first search, in window spans. On paper-analytic-boats
-/// (a 200-s span, a 419-s period) 0.5 / 0.75 / 1 / 1.25 / 1.5 spans gave δ means of
-/// 11.6 / 7.17 / 6.85 / 6.99 / 6.95 %: half a span finds too short a period.
+/// (a 200-s span, a 419-s period), with the oscillation adopted at once (no rival),
+/// 0.5 / 0.75 / 1 / 1.25 / 1.5 spans gave δ means of 11.6 / 7.17 / 6.85 / 6.99 /
+/// 6.95 %: half a span finds too short a period.
 pub const MIN_HISTORY_SPANS: f64 = 1.0;
 /// Time between two searches, in window spans.
 const SEARCH_EVERY_SPANS: f64 = 0.1;
@@ -39,6 +52,17 @@ const CHANGE: f64 = 0.05;
 const MAX_RESIDUAL_SHARE: f64 = 0.5;
 /// The frequency grid's unit, in window spans (shortest period: two units).
 const UNIT_SPANS: f64 = 0.1;
+
+/// Samples scored against both fits before the rival may take over.
+const MIN_SCORED: usize = 100;
+/// How plain the rival's lead must be: its mean lead in squared error over the
+/// scored samples, in standard errors of that mean (the Diebold–Mariano test; the
+/// two fits' errors on one sample share its noise, so the paired lead is sharp).
+/// With time_basis = "oscillation" on every shipped scenario (README, "The time
+/// terms"), 3 keeps the polynomial on the three that do not breathe; 2 lets a
+/// 281-s oscillation take `recorded-dye`; a running mean-square error without the
+/// test let one take `advected-dye` for 50 s (δ 3.97 → 4.26 %).
+const LEAD_Z: f64 = 3.0;
 
 pub struct OscillationLearner {
     /// Seconds a tick, and ticks of the history, its least, between searches
@@ -99,6 +123,91 @@ impl OscillationLearner {
             self.omega = found;
             found
         })
+    }
+}
+
+/// The time terms the estimate does not use, kept over the same samples, and how
+/// both have predicted the samples they had not yet seen.
+pub struct RivalTerms {
+    windows: FleetEstimator,
+    fit: Option<CurveFit>,
+    /// Over the samples scored since the rival started: Σ e², Σ r² and Σ (e² − r²)²
+    /// of the estimate's and the rival's normal residuals.
+    sums: [f64; 3],
+    scored: usize,
+}
+
+impl RivalTerms {
+    /// The rival of `estimate`'s time terms, oscillating at `omega` (`None`: the
+    /// polynomial), with the samples its windows hold now.
+    pub fn new(estimate: &FleetEstimator, omega: Option<f64>) -> Self {
+        let mut windows = estimate.empty_like();
+        for r in 0..estimate.robots() {
+            for s in estimate.window(r).samples() {
+                windows.add_sample(r, *s);
+            }
+        }
+        windows.set_oscillation(omega);
+        Self { windows, fit: None, sums: [0.0; 3], scored: 0 }
+    }
+
+    /// The ω the rival's terms oscillate at.
+    pub fn omega(&self) -> Option<f64> {
+        self.windows.basis().oscillation
+    }
+
+    /// Score `samples`, not yet added, against the estimate's fit and the rival's
+    /// (the last tick's), then add them to the rival's windows.
+    pub fn ingest(&mut self, estimate: Option<&CurveFit>, samples: &[(usize, Sample)]) {
+        if let (Some(e), Some(r)) = (estimate, &self.fit) {
+            let points = samples.iter().map(|(_, s)| s);
+            for ((_, a), (_, b)) in
+                e.normal_residuals(points.clone()).into_iter().zip(r.normal_residuals(points))
+            {
+                let (ea, rb) = (a * a, b * b);
+                self.sums[0] += ea;
+                self.sums[1] += rb;
+                self.sums[2] += (ea - rb) * (ea - rb);
+                self.scored += 1;
+            }
+        }
+        for (robot, s) in samples {
+            self.windows.add_sample(*robot, *s);
+        }
+    }
+
+    /// The rival's fit at `t` over `members`' windows (`None` if it cannot be made).
+    pub fn refit(&mut self, t: f64, members: &[usize]) {
+        self.fit = self.windows.pooled_fit(t, members).ok();
+    }
+
+    /// Whether the rival has predicted the new samples plainly better.
+    pub fn wins(&self) -> bool {
+        let n = self.scored as f64;
+        if self.scored < MIN_SCORED {
+            return false;
+        }
+        let [e, r, dd] = self.sums;
+        let lead = (e - r) / n;
+        let spread = (dd / n - lead * lead).max(0.0).sqrt();
+        lead > LEAD_Z * spread / n.sqrt()
+    }
+
+    /// The rival and the estimate change places: the rival's terms become
+    /// `omega` (the estimate's), and the scoring starts again.
+    pub fn swap(&mut self, omega: Option<f64>) {
+        self.windows.set_oscillation(omega);
+        self.fit = None;
+        self.sums = [0.0; 3];
+        self.scored = 0;
+    }
+
+    /// The rival oscillates at `omega` from now on; its scores start again.
+    pub fn retune(&mut self, omega: Option<f64>) {
+        self.windows.set_oscillation(omega);
+        self.fit = None;
+        self.sums = [0.0; 3];
+        self.scored = 0;
     }
 }
 

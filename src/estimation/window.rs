@@ -72,6 +72,16 @@ impl RobotWindow {
         info
     }
 
+    /// Most samples it holds.
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    /// Its forgetting factor λ.
+    pub fn lambda(&self) -> f64 {
+        self.lambda
+    }
+
     pub fn information(&self) -> &Information {
         &self.info
     }

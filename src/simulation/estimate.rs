@@ -30,7 +30,7 @@ use crate::estimation::flow::{FlowField, FlowReading, FlowWindow, Frame};
 use crate::estimation::fusion::{FleetEstimator, FusedPair};
 use crate::estimation::gps_bias::RelativeBias;
 use crate::estimation::kalman::{CoefficientFilter, Motion};
-use crate::estimation::oscillation::OscillationLearner;
+use crate::estimation::oscillation::{OscillationLearner, RivalTerms};
 use crate::estimation::pass::FusionPass;
 use crate::estimation::relabel::Relabel;
 use crate::estimation::{CurveFit, Sample};
@@ -164,6 +164,8 @@ pub struct EstimationStage {
     /// The frequency of the time terms, learned from the fits (`time_basis =
     /// "oscillation"`), and the ω this tick changed them to, if it did.
     oscillation: Option<OscillationLearner>,
+    /// The time terms the estimate does not use, once there is an oscillation to try.
+    rival: Option<RivalTerms>,
     oscillation_changed: Option<Option<f64>>,
     bias: Option<RelativeBias>,
     /// The ring's labels pulled towards the estimate (`[estimator] relabel`).
@@ -242,6 +244,7 @@ impl EstimationStage {
             withheld: None,
             dynamics,
             oscillation,
+            rival: None,
             oscillation_changed: None,
             bias,
             relabel,
@@ -269,6 +272,7 @@ impl EstimationStage {
         let arcs = estimate
             .filter(|e| e.full_model && self.arc_length_below.is_some_and(|most| e.scatter <= most))
             .map(|e| ArcLengths::new(&e.curve));
+        let mut prepared = Vec::with_capacity(labelled.len());
         for (robot, sample) in labelled {
             let sample = match &mut self.bias {
                 Some(b) => b.correct(robot, sample),
@@ -278,6 +282,12 @@ impl EstimationStage {
                 (Some(r), Some(e)) => r.apply(&e.fit, arcs.as_ref(), sample),
                 _ => sample,
             };
+            prepared.push((robot, sample));
+        }
+        if let Some(rival) = &mut self.rival {
+            rival.ingest(estimate.map(|e| &e.fit), &prepared);
+        }
+        for (robot, sample) in prepared {
             self.estimator.add_sample(robot, sample);
         }
     }
@@ -340,16 +350,11 @@ impl EstimationStage {
             // reads as a shorter period (230 s against 419 s on paper-analytic-boats).
             let full = self.current.as_ref().filter(|e| e.full_model);
             if let (Some(learner), Some(e)) = (&mut self.oscillation, full) {
-                if let Some(omega) = learner.observe(tick, &e.fit.coefficients_at(e.at)) {
-                    // The windows' pairs are rebuilt in the new terms; the fits
-                    // after it jump a little, which the learned motion must not learn.
-                    self.estimator.set_oscillation(omega);
-                    self.oscillation_changed = Some(omega);
-                    if let Some(d) = &mut self.dynamics {
-                        d.restart();
-                    }
+                if let Some(proposed) = learner.observe(tick, &e.fit.coefficients_at(e.at)) {
+                    self.try_oscillation(proposed);
                 }
             }
+            self.follow_rival(t, ring.members());
         }
         // The flow the newest pass brought home, fitted whether or not this tick's
         // estimate is withheld: the paths are carried by it all the same.
@@ -409,6 +414,44 @@ impl EstimationStage {
                 e.forecast_band = e.widened(&e.band, spread);
             }
         }
+    }
+
+    /// The learner's new ω (`None`: it sees no breathing now). An estimate that
+    /// oscillates follows it; otherwise the oscillation is the rival's to try.
+    fn try_oscillation(&mut self, proposed: Option<f64>) {
+        match (self.estimator.basis().oscillation, proposed) {
+            (Some(_), Some(omega)) => self.change_time_terms(Some(omega)),
+            // The polynomial rival goes on competing with it.
+            (Some(_), None) => {}
+            (None, Some(_)) => match &mut self.rival {
+                Some(rival) => rival.retune(proposed),
+                None => self.rival = Some(RivalTerms::new(&self.estimator, proposed)),
+            },
+            (None, None) => self.rival = None,
+        }
+    }
+
+    /// Swap the estimate's time terms and the rival's once the rival has predicted
+    /// the new samples better, and fit the rival for the next samples.
+    fn follow_rival(&mut self, t: f64, members: &[usize]) {
+        let Some(rival) = &mut self.rival else { return };
+        if rival.wins() {
+            let (theirs, ours) = (rival.omega(), self.estimator.basis().oscillation);
+            rival.swap(ours);
+            self.change_time_terms(theirs);
+        }
+        if let Some(rival) = &mut self.rival {
+            rival.refit(t, members);
+        }
+    }
+
+    /// The estimate's time terms become `omega`'s: the windows' pairs are rebuilt.
+    /// The learned motion goes on: both terms fit the same samples, and the fits
+    /// hardly jump (restarting it took `large-fleet`'s forecast from 0.57 to 0.74
+    /// of persistence, `paper-analytic`'s from 0.46 to 0.87).
+    fn change_time_terms(&mut self, omega: Option<f64>) {
+        self.estimator.set_oscillation(omega);
+        self.oscillation_changed = Some(omega);
     }
 
     /// Whether a fusion pass sets off at this tick.
@@ -581,7 +624,7 @@ impl EstimationStage {
 
     /// The ω the time terms oscillate at now, rad/s.
     pub fn oscillation(&self) -> Option<f64> {
-        self.oscillation.as_ref().and_then(OscillationLearner::omega)
+        self.estimator.basis().oscillation
     }
 
     /// Of the degrees 0..=`highest`, the fit whose band at t is narrowest on average:
