@@ -5,7 +5,7 @@
 mod common;
 
 use boundary_fleet::runner::{self, RunOptions};
-use boundary_fleet::scenario::ForecastModel;
+use boundary_fleet::scenario::{ForecastModel, TimeBasis};
 
 fn mean(s: &boundary_fleet::metrics::stats::StatsSummary) -> f64 {
     s.mean.expect("measured")
@@ -59,6 +59,9 @@ fn the_learned_motion_never_does_much_worse_than_persistence() {
     ] {
         let mut s = common::scenario(name);
         s.estimator.forecast_model = model;
+        // The quadratic in time (paper-analytic-boats ships oscillating terms, whose
+        // own extrapolation the check may take: see the test after this one).
+        s.estimator.time_basis = TimeBasis::Polynomial;
         let out = runner::run(&s, &RunOptions::default()).unwrap().summary;
         let (f, p) = (mean(&out.forecast_delta), mean(&out.persistence_delta));
         // Measured: 0.84, 1.00 and 0.70 of persistence.
@@ -72,6 +75,24 @@ fn the_learned_motion_never_does_much_worse_than_persistence() {
             assert!((f - p).abs() < 1e-6 * p, "{name}: forecast {f}, persistence {p}");
         }
     }
+}
+
+#[test]
+fn oscillating_time_terms_carried_ahead_beat_persistence_on_paper_analytic_boats() {
+    // Once the estimate's time terms oscillate (from 558 s), the fit carried to the
+    // horizon is one more candidate of the check. Measured: 11.30 % against
+    // persistence's 11.78 % (0.959; 0.92-0.99 over seeds 0-5, 1.00 without it), the
+    // fit's own terms making 31 % of the scored forecasts.
+    let s = common::scenario("paper-analytic-boats");
+    assert_eq!(s.estimator.time_basis, TimeBasis::Oscillation);
+    let out = runner::run(&s, &RunOptions::default()).unwrap().summary;
+    let (f, p) = (mean(&out.forecast_delta), mean(&out.persistence_delta));
+    assert!(f < 0.98 * p, "forecast {f}, persistence {p}");
+    let share = out.forecast_methods.get("polynomial").copied().unwrap_or(0.0);
+    assert!(share > 0.1 && share < 0.6, "{:?}", out.forecast_methods);
+    // Its band, from the scored errors of the method chosen: measured 96 %.
+    let coverage = mean(&out.forecast_band_coverage);
+    assert!((0.85..=1.0).contains(&coverage), "forecast band coverage {coverage}");
 }
 
 #[test]

@@ -89,7 +89,8 @@ pub enum Method {
     Motion,
     /// A Kalman filter of the coefficients (`estimation::kalman`) carried ahead.
     Kalman,
-    /// The fit's time polynomial at the horizon (the paper's; not chosen here).
+    /// The fit's own time terms at the horizon: the paper's polynomial, or, where the
+    /// caller offers them, oscillating terms (a candidate of the check then).
     Polynomial,
     /// The latest fit carried by the measured current (`estimation::flow`; not chosen here).
     Advection,
@@ -116,6 +117,8 @@ enum Candidate {
     Persistence,
     Motion,
     Filter(CoefficientFilter),
+    /// The fit's own time terms carried to the horizon, where the caller gives them.
+    Extrapolation,
 }
 
 impl Candidate {
@@ -124,6 +127,7 @@ impl Candidate {
             Candidate::Persistence => Method::Persistence,
             Candidate::Motion => Method::Motion,
             Candidate::Filter(_) => Method::Kalman,
+            Candidate::Extrapolation => Method::Polynomial,
         }
     }
 }
@@ -208,6 +212,15 @@ impl CoefficientDynamics {
         }
     }
 
+    /// The fit's own time terms, carried ahead, as one more candidate: given to
+    /// [`Self::observe_with`] on the ticks they are worth trying.
+    pub fn with_extrapolation(mut self) -> Self {
+        self.candidates.push(Candidate::Extrapolation);
+        self.tracks.push(Track::default());
+        self.short_tracks.push(Track::default());
+        self
+    }
+
     /// The learned motion fitted over `history` horizons, once it has `least`.
     pub fn fitted_over(mut self, history: usize, least: usize) -> Self {
         self.history_horizons = history.max(1);
@@ -221,6 +234,18 @@ impl CoefficientDynamics {
         &mut self,
         tick: usize,
         b: Option<&[[f64; 2]]>,
+        score: impl Fn(&[[f64; 2]], &[[f64; 2]]) -> f64,
+    ) -> Option<CoefficientForecast> {
+        self.observe_with(tick, b, None::<fn(f64) -> Coefficients>, score)
+    }
+
+    /// As [`Self::observe`], with the fit's own coefficients `ahead(u)` at `u`
+    /// horizons after the tick, for the extrapolation candidate.
+    pub fn observe_with(
+        &mut self,
+        tick: usize,
+        b: Option<&[[f64; 2]]>,
+        ahead: Option<impl Fn(f64) -> Coefficients>,
         score: impl Fn(&[[f64; 2]], &[[f64; 2]]) -> f64,
     ) -> Option<CoefficientForecast> {
         let now = in_standard_phase(b?);
@@ -248,6 +273,10 @@ impl CoefficientDynamics {
                     (k.forecast(1.0), k.forecast(near))
                 }
                 Candidate::Motion => (None, None),
+                Candidate::Extrapolation => match &ahead {
+                    Some(a) => (Some(in_standard_phase(&a(1.0))), Some(in_standard_phase(&a(near)))),
+                    None => (None, None),
+                },
             };
             let (f, short) = match self.candidates[i] {
                 Candidate::Motion => self.learned_forecast(tick, near).unzip(),
@@ -765,6 +794,25 @@ mod tests {
         // The spread still remembers the first forecasts, made before the filter had
         // a velocity (measured 0.46 m); persistence's is 4 m / √2 per coordinate.
         assert!(f.spread.unwrap() < 0.25 * 4.0 / 2f64.sqrt(), "{:?}", f.spread);
+    }
+
+    #[test]
+    fn the_fits_own_terms_are_a_candidate_only_where_offered() {
+        // The fit's terms carried ahead are exact here (a drift of 0.2 m a tick),
+        // offered from tick 100 only; persistence errs by 4 m at 20 ticks.
+        let truth = |t: f64| circle(3.0 + 0.2 * t, 40.0);
+        let mut d = CoefficientDynamics::with_candidates(20, false, Vec::new()).with_extrapolation();
+        for k in 0..200 {
+            let ahead = (k >= 100).then_some(move |u: f64| truth(k as f64 + 20.0 * u));
+            let f = d.observe_with(k, Some(&truth(k as f64)), ahead, curve_distance_sq).unwrap();
+            if k < 100 {
+                assert_eq!(f.method, Method::Persistence, "tick {k}");
+            }
+            if k >= 130 {
+                assert_eq!(f.method, Method::Polynomial, "tick {k}");
+                assert!(curve_distance_sq(&f.b, &truth(k as f64 + 20.0)).sqrt() < 1e-9);
+            }
+        }
     }
 
     #[test]

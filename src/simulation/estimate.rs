@@ -231,6 +231,12 @@ impl EstimationStage {
         let window_span = per_robot as f64 * s.sample_period;
         let oscillation = (e.time_basis == TimeBasis::Oscillation)
             .then(|| OscillationLearner::new(window_span, tick_period));
+        // Oscillating terms extrapolate gracefully, where a quadratic does not: the
+        // check may take them (README, "The time terms").
+        let dynamics = match dynamics {
+            Some(d) if e.time_basis == TimeBasis::Oscillation => Some(d.with_extrapolation()),
+            d => d,
+        };
         let bias = e.relative_gps_bias.then(|| RelativeBias::new(s.robots(), per_robot));
         let relabel = (e.relabel > 0.0).then(|| Relabel::new(e.relabel));
         Self {
@@ -403,7 +409,14 @@ impl EstimationStage {
             let basis = self.estimator.basis();
             let curve = |c: &[[f64; 2]]| fourier_curve(basis, c, SCORE_POINTS);
             let score = |forecast: &[[f64; 2]], fit: &[[f64; 2]]| delta(&curve(fit), &curve(forecast));
-            let forecast = d.observe(tick, b.as_deref(), score);
+            // The fit's own terms carried ahead are tried while they oscillate.
+            let horizon = self.horizon;
+            let ahead = self
+                .current
+                .as_ref()
+                .filter(|e| e.fit.basis().oscillation.is_some())
+                .map(|e| move |u: f64| e.fit.coefficients_at(e.at + u * horizon));
+            let forecast = d.observe_with(tick, b.as_deref(), ahead, score);
             if let (Some(e), Some(f)) = (&mut self.current, forecast) {
                 e.forecast_coefficients = f.b;
                 // Before any score, the band alone.
