@@ -18,6 +18,7 @@ use super::{FitError, Sample};
 use crate::comms::RingNetwork;
 use crate::scenario::WireFormat;
 
+#[derive(Clone)]
 pub struct FleetEstimator {
     windows: Vec<RobotWindow>,
     basis: Basis,
@@ -36,10 +37,6 @@ impl FleetEstimator {
 
     pub fn basis(&self) -> &Basis {
         &self.basis
-    }
-
-    pub fn robots(&self) -> usize {
-        self.windows.len()
     }
 
     pub fn window(&self, robot: usize) -> &RobotWindow {
@@ -61,14 +58,6 @@ impl FleetEstimator {
                 w.rebase(self.basis);
             }
         }
-    }
-
-    /// The same estimator with empty windows (the rival time terms' windows).
-    pub fn empty_like(&self) -> Self {
-        let w = &self.windows[0];
-        let windows =
-            (0..self.windows.len()).map(|_| RobotWindow::new(w.capacity(), w.lambda(), self.basis)).collect();
-        Self { windows, basis: self.basis, span: self.span }
     }
 
     /// The full model's fit at `t` from `members`' windows summed directly (an

@@ -93,13 +93,15 @@ impl OscillationLearner {
         }
     }
 
-    /// The ω in use, rad/s (`None`: the polynomial).
+    /// The ω the last search found, rad/s (`None`: no breathing seen). Whether the
+    /// estimate uses it is for [`RivalTerms`] to show.
     pub fn omega(&self) -> Option<f64> {
         self.omega
     }
 
     /// Record tick `tick`'s fit, the curve's coefficients `b` at its time, and
-    /// search when due. Returns the new ω when the time terms should change to it.
+    /// search when due. Returns the ω found when it differs from the last one
+    /// (`Some(None)`: the breathing is no longer seen).
     pub fn observe(&mut self, tick: usize, b: &[[f64; 2]]) -> Option<Option<f64>> {
         self.history.push_back((tick, in_standard_phase(b)));
         let oldest = tick.saturating_sub(self.history_ticks);
@@ -139,14 +141,10 @@ pub struct RivalTerms {
 
 impl RivalTerms {
     /// The rival of `estimate`'s time terms, oscillating at `omega` (`None`: the
-    /// polynomial), with the samples its windows hold now.
+    /// polynomial), with the samples its windows hold now (their pairs rebuilt in
+    /// the rival's terms).
     pub fn new(estimate: &FleetEstimator, omega: Option<f64>) -> Self {
-        let mut windows = estimate.empty_like();
-        for r in 0..estimate.robots() {
-            for s in estimate.window(r).samples() {
-                windows.add_sample(r, *s);
-            }
-        }
+        let mut windows = estimate.clone();
         windows.set_oscillation(omega);
         Self { windows, fit: None, sums: [0.0; 3], scored: 0 }
     }
@@ -193,16 +191,9 @@ impl RivalTerms {
         lead > LEAD_Z * spread / n.sqrt()
     }
 
-    /// The rival and the estimate change places: the rival's terms become
-    /// `omega` (the estimate's), and the scoring starts again.
-    pub fn swap(&mut self, omega: Option<f64>) {
-        self.windows.set_oscillation(omega);
-        self.fit = None;
-        self.sums = [0.0; 3];
-        self.scored = 0;
-    }
-
-    /// The rival oscillates at `omega` from now on; its scores start again.
+    /// The rival's terms oscillate at `omega` from now on (`None`: the polynomial),
+    /// and the scoring starts again: a new ω from the search, or the estimate's
+    /// terms when the two change places.
     pub fn retune(&mut self, omega: Option<f64>) {
         self.windows.set_oscillation(omega);
         self.fit = None;

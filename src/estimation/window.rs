@@ -15,6 +15,7 @@ use super::Sample;
 use super::basis::Basis;
 use super::information::Information;
 
+#[derive(Clone)]
 pub struct RobotWindow {
     capacity: usize,
     lambda: f64,
@@ -70,16 +71,6 @@ impl RobotWindow {
             info.add_sample(basis, s, w, &mut scratch);
         }
         info
-    }
-
-    /// Most samples it holds.
-    pub fn capacity(&self) -> usize {
-        self.capacity
-    }
-
-    /// Its forgetting factor λ.
-    pub fn lambda(&self) -> f64 {
-        self.lambda
     }
 
     pub fn information(&self) -> &Information {

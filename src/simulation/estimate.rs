@@ -450,7 +450,7 @@ impl EstimationStage {
         let Some(rival) = &mut self.rival else { return };
         if rival.wins() {
             let (theirs, ours) = (rival.omega(), self.estimator.basis().oscillation);
-            rival.swap(ours);
+            rival.retune(ours);
             self.change_time_terms(theirs);
         }
         if let Some(rival) = &mut self.rival {

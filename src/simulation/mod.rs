@@ -452,6 +452,21 @@ impl Simulation {
         for (at, text) in self.field.take_warnings() {
             self.events.push(Event::warning(at, text));
         }
+        self.estimation_events(t, first, full);
+        self.tick_state = Some(TickState { t, truth, distances, members, distribution });
+        let resent = self.ring.traffic().resent;
+        if resent > self.resent_reported {
+            let lost = resent - self.resent_reported;
+            self.events.push(Event::info(t, format!("{lost} ring messages lost and sent again")));
+            self.resent_reported = resent;
+        }
+        Ok(())
+    }
+
+    /// The tick's events of the estimate: withheld and resumed, the first one, a
+    /// change of its time terms, the full model taking over (`first` and `full`:
+    /// when the first estimate and the full model came, as before this tick).
+    fn estimation_events(&mut self, t: f64, first: Option<f64>, full: Option<f64>) {
         match (self.estimation.withheld(), self.withholding) {
             (Some(sigma), false) => {
                 let text = format!(
@@ -479,9 +494,10 @@ impl Simulation {
                 );
                 self.events.push(Event::info(t, text));
             }
-            Some(None) => self
-                .events
-                .push(Event::info(t, "time terms back to the polynomial: no breathing seen".into())),
+            Some(None) => self.events.push(Event::info(
+                t,
+                "time terms back to the polynomial: it predicts the new samples better".into(),
+            )),
             None => {}
         }
         if let (None, Some(_)) = (full, self.metrics.full_model_at()) {
@@ -489,14 +505,6 @@ impl Simulation {
             self.events
                 .push(Event::info(t, format!("full model (time degree {n}) takes over: every window full")));
         }
-        self.tick_state = Some(TickState { t, truth, distances, members, distribution });
-        let resent = self.ring.traffic().resent;
-        if resent > self.resent_reported {
-            let lost = resent - self.resent_reported;
-            self.events.push(Event::info(t, format!("{lost} ring messages lost and sent again")));
-            self.resent_reported = resent;
-        }
-        Ok(())
     }
 
     /// Call `f` on every observer, with the simulation to look at.
