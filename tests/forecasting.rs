@@ -79,10 +79,10 @@ fn the_learned_motion_never_does_much_worse_than_persistence() {
 
 #[test]
 fn oscillating_time_terms_carried_ahead_beat_persistence_on_paper_analytic_boats() {
-    // Once the estimate's time terms oscillate (from 558 s), the fit carried to the
-    // horizon is one more candidate of the check. Measured: 11.30 % against
-    // persistence's 11.78 % (0.959; 0.92-0.99 over seeds 0-5, 1.00 without it), the
-    // fit's own terms making 31 % of the scored forecasts.
+    // Once the estimate's time terms oscillate (from 467 s), the fit carried to the
+    // horizon is one more candidate of the check. Measured: 11.07 % against
+    // persistence's 11.60 % (0.954; 0.86-0.95 over seeds 0-5, 1.00 without it), the
+    // fit's own terms making 29 % of the scored forecasts.
     let s = common::scenario("paper-analytic-boats");
     assert_eq!(s.estimator.time_basis, TimeBasis::Oscillation);
     let out = runner::run(&s, &RunOptions::default()).unwrap().summary;

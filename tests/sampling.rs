@@ -126,7 +126,7 @@ fn a_dye_patch_a_third_the_size_is_estimated() {
 #[test]
 fn shipped_physics_scenarios_keep_their_accuracy() {
     // Measured: recorded-dye 1.88 % against the baseline's 16.3 %; paper-analytic-boats
-    // 6.99 % against 12.6 % (0.553; goal 0.5, near the floor its fleet's mean GPS bias
+    // 6.91 % against 12.6 % (0.548; goal 0.5, near the floor its fleet's mean GPS bias
     // sets: README); advected-dye in `relabelling_cuts_the_advected_patchs_error`.
     let rec = run_summary(&common::scenario("recorded-dye"));
     assert!(
@@ -153,7 +153,7 @@ fn forgetting_old_samples_cuts_every_physics_scenarios_error() {
     // (λ = 0.99) 8.04 % against 8.80 %, advected-dye (0.98) 3.96 against 5.08 %,
     // recorded-dye (0.97) 1.88 against 2.87 %. paper-analytic-boats is measured
     // with the paper's polynomial time terms, whose lag behind the breathing the
-    // forgetting cuts; with the oscillating terms it ships with, 6.99 against 7.29 %.
+    // forgetting cuts; with the oscillating terms it ships with, 6.91 against 7.42 %.
     for (name, lambda, share) in
         [("paper-analytic-boats", 0.99, 0.95), ("advected-dye", 0.98, 0.85), ("recorded-dye", 0.97, 0.7)]
     {
@@ -277,7 +277,7 @@ fn with_every_source_switched_off_physics_boats_match_kinematic_robots() {
     kinematic.sampling.mode = SamplingMode::Clock;
     let p = run_summary(&physics);
     let k = run_summary(&kinematic);
-    // Measured: 1.71 % against the kinematic robots' 1.60 % (the shipped boats: 6.99 %),
+    // Measured: 1.50 % against the kinematic robots' 1.45 % (the shipped boats: 6.91 %),
     // both with the oscillating time terms; 3.02 and 2.93 % with the polynomial.
     // What is left is the method's on this boundary: its 200-s window against its motion.
     assert!(mean(&p.delta) < 1.1 * mean(&k.delta), "physics {:?}, kinematic {:?}", p.delta, k.delta);
@@ -293,7 +293,7 @@ fn time_terms_that_learn_the_breathing_cut_paper_analytic_boats_error() {
     polynomial.estimator.time_basis = TimeBasis::Polynomial;
     let out = runner::run(&shipped, &RunOptions::default()).unwrap();
     let (on, off) = (&out.summary, run_summary(&polynomial));
-    // Measured: 6.99 / 13.8 % against 8.05 / 14.4 % (baselines 12.6 %).
+    // Measured: 6.91 / 13.8 % against 8.05 / 14.4 % (baselines 12.6 %).
     assert!(mean(&on.delta) < 0.9 * mean(&off.delta), "{:?} against {:?}", on.delta, off.delta);
     let period = on.oscillation_period_s.expect("a period learned");
     assert!((period - true_period).abs() < 0.1 * true_period, "learned {period} s");
@@ -302,13 +302,13 @@ fn time_terms_that_learn_the_breathing_cut_paper_analytic_boats_error() {
         out.events.iter().filter(|e| e.text.starts_with("time terms oscillate")).map(|e| e.t).collect();
     // A window span (200 s) of full-model fits first, from 214 s; then the
     // oscillation must predict the new samples plainly better. Measured: adopted at
-    // 558 s, then retuned as the search's period settles (614, 674, 714 and 734 s),
-    // and never given up.
-    assert!(changes.first().is_some_and(|t| (414.0..600.0).contains(t)), "{changes:?}");
-    assert!(changes.len() <= 6, "{changes:?}");
+    // 467 s, then retuned six times as the search's period settles (474-794 s;
+    // each retune rebuilds the windows' pairs), and never given up.
+    assert!(changes.first().is_some_and(|t| (414.0..520.0).contains(t)), "{changes:?}");
+    assert!(changes.len() <= 8, "{changes:?}");
     assert!(!out.events.iter().any(|e| e.text.starts_with("time terms back")), "{:?}", out.events);
     // With every source of error off, the method's own error on this boundary
-    // (1.71 against 3.02 %): the quadratic was what could not follow the breathing.
+    // (1.50 against 3.02 %): the quadratic was what could not follow the breathing.
     let clean = run_summary(&every_source_off(shipped));
     let clean_polynomial = run_summary(&every_source_off(polynomial));
     assert!(
@@ -320,17 +320,32 @@ fn time_terms_that_learn_the_breathing_cut_paper_analytic_boats_error() {
 }
 
 #[test]
-fn boundaries_that_do_not_breathe_keep_the_polynomial_time_terms() {
-    // The period search finds oscillations on these too (a growing and a stretching
-    // patch), but they never predict the new samples plainly better: every number
-    // is the polynomial's.
-    for name in ["recorded-dye", "advected-dye"] {
+fn boundaries_that_do_not_breathe_keep_the_polynomial_time_terms_or_lose_nothing() {
+    // The period search finds oscillations on these too (a stretching and a growing
+    // patch). On the stretching one they never predict the new samples plainly
+    // better: every number is the polynomial's.
+    let with_oscillation = |name: &str| {
         let polynomial = common::scenario(name);
         assert_eq!(polynomial.estimator.time_basis, TimeBasis::Polynomial, "{name}");
         let mut oscillation = polynomial.clone();
         oscillation.estimator.time_basis = TimeBasis::Oscillation;
-        let (a, b) = (run_summary(&polynomial), run_summary(&oscillation));
-        assert_eq!(b.oscillation_period_s, None, "{name}");
-        assert_eq!((a.delta, a.forecast_delta), (b.delta, b.forecast_delta), "{name}");
-    }
+        (run_summary(&polynomial), run_summary(&oscillation))
+    };
+    let (a, b) = with_oscillation("advected-dye");
+    assert_eq!(b.oscillation_period_s, None);
+    assert_eq!((a.delta, a.forecast_delta), (b.delta, b.forecast_delta));
+    // On the growing one a slow oscillation (307 s, in a 600-s run) does predict
+    // them better, and the estimate is no worse for it. Measured: δ 1.868 against
+    // 1.879 %, forecast 7.28 against 7.30 % (seeds 0, 1, 4: 1.835 / 1.836 / 1.911
+    // against 1.845 / 1.861 / 1.870 %).
+    let (a, b) = with_oscillation("recorded-dye");
+    let period = b.oscillation_period_s.expect("adopted");
+    assert!((250.0..350.0).contains(&period), "{period} s");
+    assert!(mean(&b.delta) <= mean(&a.delta), "{:?} against {:?}", b.delta, a.delta);
+    assert!(
+        mean(&b.forecast_delta) <= mean(&a.forecast_delta),
+        "{:?} against {:?}",
+        b.forecast_delta,
+        a.forecast_delta
+    );
 }

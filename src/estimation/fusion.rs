@@ -43,6 +43,16 @@ impl FleetEstimator {
         &self.windows[robot]
     }
 
+    /// The weighted mean time of `members`' samples, where a fit of them is
+    /// surest of the curve (`None` without samples).
+    pub fn weighted_sample_time(&self, members: &[usize]) -> Option<f64> {
+        let (wt, w) = members
+            .iter()
+            .map(|&r| self.windows[r].weighted_time())
+            .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+        (w > 0.0).then(|| wt / w)
+    }
+
     pub fn add_sample(&mut self, robot: usize, s: Sample) {
         self.windows[robot].push(s);
     }

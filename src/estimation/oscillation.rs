@@ -10,7 +10,10 @@
 //! coefficients share, ω from a grid by the pooled residual, against the trend
 //! alone by the final prediction error. Until the history is long enough, or while
 //! the trend wins, the time terms stay the paper's polynomial. The caller gives it
-//! the full model's fits only: the early fits of lowered degree lag the boundary.
+//! the full model's fits only, each read at its samples' weighted mean time, where
+//! it is surest of the curve: read at the newest end, where it extrapolates, its
+//! errors read as motion (on `paper-analytic-boats` the first four periods found
+//! were each the grid's longest, twice the history).
 //!
 //! ω is one number for the whole fleet, like the time scaling, so the windows'
 //! pairs still sum; it would ride on the fusion token.
@@ -24,9 +27,10 @@
 //! since it started plainly better (a paired test, [`LEAD_Z`]); then the other
 //! terms become the rival, and the scoring starts again.
 //!
-//! On `paper-analytic-boats` (seeds 0–5) δ mean falls by 0.4–1.1 points, 8.05 →
-//! 6.99 % on the shipped seed; the shipped scenarios that do not breathe keep the
-//! polynomial throughout (README, "The time terms").
+//! On `paper-analytic-boats` (seeds 0–5) δ mean falls by 0.9–1.7 points, 8.05 →
+//! 6.91 % on the shipped seed; of the shipped scenarios that do not breathe, two
+//! keep the polynomial throughout, and the growing recorded dye takes a slow
+//! oscillation that loses it nothing (README, "The time terms").
 
 use std::collections::VecDeque;
 
@@ -63,6 +67,13 @@ const MIN_SCORED: usize = 100;
 /// 281-s oscillation take `recorded-dye`; a running mean-square error without the
 /// test let one take `advected-dye` for 50 s (δ 3.97 → 4.26 %).
 const LEAD_Z: f64 = 3.0;
+/// A new ω from the search keeps the rival's scores while it is within this share
+/// of the ω they started at: the search refines ω as the history grows, and on
+/// `paper-analytic-boats` ω fixed by hand within 20 % of the truth cost at most
+/// 0.6 points of δ. Restarting the scoring at every refinement threw the evidence
+/// away: the shipped run's rival was restarted four times, 60 samples in each time
+/// (README, "The time terms").
+const RETUNE_KEEPS_SCORES: f64 = 0.2;
 
 pub struct OscillationLearner {
     /// Seconds a tick, and ticks of the history, its least, between searches
@@ -137,6 +148,8 @@ pub struct RivalTerms {
     /// of the estimate's and the rival's normal residuals.
     sums: [f64; 3],
     scored: usize,
+    /// The ω the rival had when its scoring started.
+    scored_from: Option<f64>,
 }
 
 impl RivalTerms {
@@ -146,7 +159,7 @@ impl RivalTerms {
     pub fn new(estimate: &FleetEstimator, omega: Option<f64>) -> Self {
         let mut windows = estimate.clone();
         windows.set_oscillation(omega);
-        Self { windows, fit: None, sums: [0.0; 3], scored: 0 }
+        Self { windows, fit: None, sums: [0.0; 3], scored: 0, scored_from: omega }
     }
 
     /// The ω the rival's terms oscillate at.
@@ -191,14 +204,28 @@ impl RivalTerms {
         lead > LEAD_Z * spread / n.sqrt()
     }
 
-    /// The rival's terms oscillate at `omega` from now on (`None`: the polynomial),
-    /// and the scoring starts again: a new ω from the search, or the estimate's
-    /// terms when the two change places.
+    /// The rival's terms oscillate at `omega` from now on, a new ω from the search.
+    /// The rival is the learned oscillation, its ω refined as it goes, so its scores
+    /// stand while ω stays within [`RETUNE_KEEPS_SCORES`] of where they started.
     pub fn retune(&mut self, omega: Option<f64>) {
+        let near = |a: f64, b: f64| (a / b - 1.0).abs() <= RETUNE_KEEPS_SCORES;
+        match (omega, self.scored_from) {
+            (Some(new), Some(from)) if near(new, from) => {
+                self.windows.set_oscillation(omega);
+                self.fit = None;
+            }
+            _ => self.restart(omega),
+        }
+    }
+
+    /// The rival's terms are `omega`'s (`None`: the polynomial) from now on, and
+    /// the scoring starts again: the estimate's terms, when the two change places.
+    pub fn restart(&mut self, omega: Option<f64>) {
         self.windows.set_oscillation(omega);
         self.fit = None;
         self.sums = [0.0; 3];
         self.scored = 0;
+        self.scored_from = omega;
     }
 }
 
@@ -253,5 +280,30 @@ mod tests {
             assert_eq!(still.observe(tick, &b), None, "t = {t}");
         }
         assert_eq!(still.omega(), None);
+    }
+
+    #[test]
+    fn a_refined_omega_keeps_the_scores_and_a_new_one_or_a_swap_restarts_them() {
+        let estimate = FleetEstimator::new(3, 4, 2, 300, 1.0, 200.0);
+        let mut rival = RivalTerms::new(&estimate, Some(0.015));
+        let scored = |r: &RivalTerms| (r.scored, r.sums);
+        let evidence = (40, [4.0, 2.0, 9.0]);
+        (rival.scored, rival.sums) = evidence;
+        // 0.0131 is 12.7 % below where the scoring started, 0.0121 19.3 %.
+        for omega in [0.0131, 0.0121, 0.0178] {
+            rival.retune(Some(omega));
+            assert_eq!(rival.omega(), Some(omega));
+            assert_eq!(scored(&rival), evidence, "ω = {omega}");
+        }
+        // 0.0115 is 23 % below 0.015: another oscillation, scored afresh from there.
+        rival.retune(Some(0.0115));
+        assert_eq!(scored(&rival), (0, [0.0; 3]));
+        assert_eq!(rival.scored_from, Some(0.0115));
+        (rival.scored, rival.sums) = evidence;
+        rival.retune(Some(0.0135));
+        assert_eq!(scored(&rival), evidence, "within 20 % of 0.0115");
+        // Changing places with the estimate starts the scoring again.
+        rival.restart(None);
+        assert_eq!((rival.omega(), scored(&rival)), (None, (0, [0.0; 3])));
     }
 }

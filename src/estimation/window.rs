@@ -102,6 +102,17 @@ impl RobotWindow {
         self.samples.len() >= self.capacity
     }
 
+    /// Σ λ^age t and Σ λ^age over the samples: where in time the fit leans.
+    pub fn weighted_time(&self) -> (f64, f64) {
+        let (mut wt, mut w, mut weight) = (0.0, 0.0, 1.0);
+        for s in self.samples.iter().rev() {
+            wt += weight * s.t;
+            w += weight;
+            weight *= self.lambda;
+        }
+        (wt, w)
+    }
+
     /// Weight of each sample, oldest first (λ^age).
     pub fn weights(&self) -> Vec<f64> {
         let n = self.samples.len();

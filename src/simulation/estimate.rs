@@ -356,7 +356,10 @@ impl EstimationStage {
             // reads as a shorter period (230 s against 419 s on paper-analytic-boats).
             let full = self.current.as_ref().filter(|e| e.full_model);
             if let (Some(learner), Some(e)) = (&mut self.oscillation, full) {
-                if let Some(proposed) = learner.observe(tick, &e.fit.coefficients_at(e.at)) {
+                // Read where the samples weigh most, not at the newest end: there
+                // the fit extrapolates, and its errors read as motion.
+                let leans = self.estimator.weighted_sample_time(ring.members()).unwrap_or(e.at);
+                if let Some(proposed) = learner.observe(tick, &e.fit.coefficients_at(leans)) {
                     self.try_oscillation(proposed);
                 }
             }
@@ -450,7 +453,7 @@ impl EstimationStage {
         let Some(rival) = &mut self.rival else { return };
         if rival.wins() {
             let (theirs, ours) = (rival.omega(), self.estimator.basis().oscillation);
-            rival.retune(ours);
+            rival.restart(ours);
             self.change_time_terms(theirs);
         }
         if let Some(rival) = &mut self.rival {
