@@ -88,7 +88,7 @@ fn oscillating_time_terms_carried_ahead_beat_persistence_on_paper_analytic_boats
     let out = runner::run(&s, &RunOptions::default()).unwrap().summary;
     let (f, p) = (mean(&out.forecast_delta), mean(&out.persistence_delta));
     assert!(f < 0.98 * p, "forecast {f}, persistence {p}");
-    let share = out.forecast_methods.get("polynomial").copied().unwrap_or(0.0);
+    let share = out.forecast_methods.get("oscillation").copied().unwrap_or(0.0);
     assert!(share > 0.1 && share < 0.6, "{:?}", out.forecast_methods);
     // Its band, from the scored errors of the method chosen: measured 96 %.
     let coverage = mean(&out.forecast_band_coverage);

@@ -89,16 +89,24 @@ pub enum Method {
     Motion,
     /// A Kalman filter of the coefficients (`estimation::kalman`) carried ahead.
     Kalman,
-    /// The fit's own time terms at the horizon: the paper's polynomial, or, where the
-    /// caller offers them, oscillating terms (a candidate of the check then).
+    /// The fit's own polynomial time terms at the horizon: the paper's forecast.
     Polynomial,
+    /// The fit's own oscillating time terms at the horizon (`time_basis =
+    /// "oscillation"`), a candidate of the check where the caller offers them.
+    Oscillation,
     /// The latest fit carried by the measured current (`estimation::flow`; not chosen here).
     Advection,
 }
 
 impl Method {
-    pub const ALL: [Method; 5] =
-        [Method::Persistence, Method::Motion, Method::Kalman, Method::Polynomial, Method::Advection];
+    pub const ALL: [Method; 6] = [
+        Method::Persistence,
+        Method::Motion,
+        Method::Kalman,
+        Method::Polynomial,
+        Method::Oscillation,
+        Method::Advection,
+    ];
 
     /// Its name in the summary.
     pub fn name(self) -> &'static str {
@@ -107,6 +115,7 @@ impl Method {
             Method::Motion => "motion",
             Method::Kalman => "kalman",
             Method::Polynomial => "polynomial",
+            Method::Oscillation => "oscillation",
             Method::Advection => "advection",
         }
     }
@@ -117,7 +126,8 @@ enum Candidate {
     Persistence,
     Motion,
     Filter(CoefficientFilter),
-    /// The fit's own time terms carried to the horizon, where the caller gives them.
+    /// The fit's own (oscillating) time terms carried to the horizon, where the
+    /// caller gives them.
     Extrapolation,
 }
 
@@ -127,7 +137,7 @@ impl Candidate {
             Candidate::Persistence => Method::Persistence,
             Candidate::Motion => Method::Motion,
             Candidate::Filter(_) => Method::Kalman,
-            Candidate::Extrapolation => Method::Polynomial,
+            Candidate::Extrapolation => Method::Oscillation,
         }
     }
 }
@@ -809,7 +819,7 @@ mod tests {
                 assert_eq!(f.method, Method::Persistence, "tick {k}");
             }
             if k >= 130 {
-                assert_eq!(f.method, Method::Polynomial, "tick {k}");
+                assert_eq!(f.method, Method::Oscillation, "tick {k}");
                 assert!(curve_distance_sq(&f.b, &truth(k as f64 + 20.0)).sqrt() < 1e-9);
             }
         }

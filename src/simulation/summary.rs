@@ -62,7 +62,7 @@ pub struct Summary {
     /// `[estimator] forecast_model`.
     pub forecast_model: String,
     /// Share of the scored forecasts each method made ("persistence", "motion",
-    /// "kalman", "polynomial", "advection"): what the model's check chose, or what it
+    /// "kalman", "polynomial", "oscillation", "advection"): what the model's check chose, or what it
     /// fell back to.
     pub forecast_methods: BTreeMap<String, f64>,
     /// Per tick, the mean over active boats of |distance to the true boundary|, m.

@@ -31,7 +31,7 @@ pub struct RunResult {
 }
 
 /// Columns of `results.csv` after the run id, robots, seed and the `--set` keys.
-const SUMMARY_COLUMNS: [&str; 51] = [
+const SUMMARY_COLUMNS: [&str; 52] = [
     "status",
     "error",
     "enclosed_at_s",
@@ -79,6 +79,7 @@ const SUMMARY_COLUMNS: [&str; 51] = [
     "forecast_by_motion",
     "forecast_by_kalman",
     "forecast_by_polynomial",
+    "forecast_by_oscillation",
     "forecast_by_advection",
     "labelled_share",
     // The run's warnings (as the command line prints them), joined by " | ".
