@@ -208,24 +208,24 @@ impl RivalTerms {
     /// The rival is the learned oscillation, its ω refined as it goes, so its scores
     /// stand while ω stays within [`RETUNE_KEEPS_SCORES`] of where they started.
     pub fn retune(&mut self, omega: Option<f64>) {
-        let near = |a: f64, b: f64| (a / b - 1.0).abs() <= RETUNE_KEEPS_SCORES;
-        match (omega, self.scored_from) {
-            (Some(new), Some(from)) if near(new, from) => {
-                self.windows.set_oscillation(omega);
-                self.fit = None;
-            }
-            _ => self.restart(omega),
-        }
+        let refined = matches!((omega, self.scored_from),
+            (Some(new), Some(from)) if (new / from - 1.0).abs() <= RETUNE_KEEPS_SCORES);
+        if refined { self.set_terms(omega) } else { self.restart(omega) }
     }
 
     /// The rival's terms are `omega`'s (`None`: the polynomial) from now on, and
     /// the scoring starts again: the estimate's terms, when the two change places.
     pub fn restart(&mut self, omega: Option<f64>) {
-        self.windows.set_oscillation(omega);
-        self.fit = None;
+        self.set_terms(omega);
         self.sums = [0.0; 3];
         self.scored = 0;
         self.scored_from = omega;
+    }
+
+    /// The windows' pairs rebuilt in `omega`'s terms; the fit waits for the next tick.
+    fn set_terms(&mut self, omega: Option<f64>) {
+        self.windows.set_oscillation(omega);
+        self.fit = None;
     }
 }
 

@@ -102,7 +102,9 @@ impl RobotWindow {
         self.samples.len() >= self.capacity
     }
 
-    /// Σ λ^age t and Σ λ^age over the samples: where in time the fit leans.
+    /// Σ λ^age t and Σ λ^age over the samples: where in time the fit leans. The
+    /// weights are those of [`Self::weights`], built newest first as `push` scales
+    /// the pair, with no vector allocated each tick.
     pub fn weighted_time(&self) -> (f64, f64) {
         let (mut wt, mut w, mut weight) = (0.0, 0.0, 1.0);
         for s in self.samples.iter().rev() {

@@ -352,8 +352,10 @@ impl EstimationStage {
             if let (Some(b), Some(e)) = (&mut self.bias, &self.current) {
                 b.update(&e.fit, ring.members());
             }
-            // The early fits of lowered degree lag the boundary, and their motion
-            // reads as a shorter period (230 s against 419 s on paper-analytic-boats).
+            // Not the early fits of lowered degree: read at their newest end their
+            // motion read as a 230-s period on paper-analytic-boats (419 s), and read
+            // where their samples weigh, they let the stretching advected-dye take
+            // an oscillation (README, "The time terms").
             let full = self.current.as_ref().filter(|e| e.full_model);
             if let (Some(learner), Some(e)) = (&mut self.oscillation, full) {
                 // Read where the samples weigh most, not at the newest end: there
